@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Create (or refresh) the project venv at .venv from the project's own requirement files and install the
+# ParaSync packages into it. Idempotent: requirements are reinstalled only when the files change; the local
+# packages are reinstalled every time (pure Python, a few seconds) so the venv always matches the work tree.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+venv=${PARASYNC_VENV:-$root/.venv}
+py=${PYTHON:-python3}
+
+if [ ! -x "$venv/bin/python" ]; then
+  echo "[setup] creating venv $venv"
+  "$py" -m venv "$venv"
+  "$venv/bin/python" -m pip install -q --upgrade pip
+fi
+stamp="$venv/.parasync-requirements.sha"
+want=$(cat "$root/requirements.txt" "$root/requirements-ros.txt" | sha256sum | cut -d' ' -f1)
+if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  echo "[setup] installing requirements into $venv"
+  "$venv/bin/python" -m pip install -q -r "$root/requirements.txt" -r "$root/requirements-ros.txt" 2>&1 \
+    | grep -v 'is ignored: it is neither a file nor a directory' || true
+  "$venv/bin/python" -c "import numpy, yaml, mcap, mcap_ros2, rclpy" # fail loudly if the install did not take
+  echo "$want" > "$stamp"
+fi
+pkgs=()
+for p in parasync_core parasync_plant parasync_control parasync_traj parasync_record; do
+  [ -f "$root/src/$p/setup.py" ] && pkgs+=("$root/src/$p")
+done
+if [ ${#pkgs[@]} -gt 0 ]; then
+  echo "[setup] installing ${#pkgs[@]} ParaSync packages"
+  "$venv/bin/python" -m pip install -q --no-deps --force-reinstall --no-build-isolation "${pkgs[@]}" 2>&1 \
+    | grep -v -E 'easy_install|setup.py install|SetuptoolsDeprecationWarning|^\s*!!|^\s*\*+|^$' || true
+fi

@@ -1,0 +1,293 @@
+"""Run configuration: ROS 2 parameter YAML files → frozen dataclasses.
+
+The files are real ``--params-file`` files: one ``<node>: ros__parameters:`` section per node plus a
+``/**: ros__parameters:`` section shared by all nodes (servo period, duration, trajectory). Several files are
+merged in order, later values overriding earlier ones, as ``ros2 run … --params-file a --params-file b`` does.
+Nested keys are flattened with dots exactly as rclpy names them (``gains.sc_dc.lambda_p``), so the in-process
+runner and the nodes read the same flat names through the same builders below: same file, same numbers.
+
+Every key is checked: an unknown key, a wrong type or a wrong length is a :class:`ConfigError` naming the file,
+node and key.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .control import compensation as comp
+from .control import errors as err
+from .control import feedback as fb
+from .control.controller import Controller
+from .plant import PlantParams
+from .tapmp.dynamics import MODELS, TapmpParams
+from .trajectory import CircleSine
+
+NODES = ('plant', 'controller', 'trajectory', 'recorder')
+SHARED = '/**'
+
+
+class ConfigError(ValueError):
+    """A configuration value that cannot be used; the message names file, node and key."""
+
+
+@dataclass(frozen=True)
+class Flat:
+    """The flattened parameters of one node, with the file each value came from."""
+
+    node: str
+    values: dict[str, Any]
+    origin: dict[str, str] = field(default_factory=dict)
+
+    def where(self, key: str) -> str:
+        return f"{self.origin.get(key, '<defaults>')}: {self.node}.{key}"
+
+
+def flatten(d: dict, prefix: str = '') -> dict[str, Any]:
+    """{'a': {'b': 1}} → {'a.b': 1}."""
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        name = f'{prefix}{k}'
+        if isinstance(v, dict):
+            out.update(flatten(v, name + '.'))
+        else:
+            out[name] = v
+    return out
+
+
+def load_param_files(paths: list[str | Path]) -> dict[str, Flat]:
+    """Merge parameter files into one :class:`Flat` per node (shared ``/**`` values included)."""
+    merged = {n: Flat(n, {}, {}) for n in NODES}
+    for path in paths:
+        doc = yaml.safe_load(Path(path).read_text()) or {}
+        if not isinstance(doc, dict):
+            raise ConfigError(f'{path}: expected a mapping of node names, got {type(doc).__name__}')
+        for node, section in doc.items():
+            targets = NODES if node == SHARED else (node,)
+            if node != SHARED and node not in NODES:
+                raise ConfigError(f'{path}: unknown node section {node!r} (expected one of {NODES} or /**)')
+            if not isinstance(section, dict) or set(section) != {'ros__parameters'}:
+                raise ConfigError(f"{path}: {node}: expected exactly one key 'ros__parameters'")
+            for key, value in flatten(section['ros__parameters'] or {}).items():
+                for t in targets:
+                    merged[t].values[key] = value
+                    merged[t].origin[key] = str(path)
+    return merged
+
+
+class Reader:
+    """Typed access to a :class:`Flat` that remembers which keys were used (to reject unknown ones)."""
+
+    def __init__(self, flat: Flat, ignore_prefixes: tuple[str, ...] = ()):
+        self.flat = flat
+        self.used: set[str] = set()
+        self.ignore = ignore_prefixes
+
+    def get(self, key: str, default: Any = None, kind: type = float) -> Any:
+        self.used.add(key)
+        if key not in self.flat.values:
+            if default is None:
+                raise ConfigError(f'{self.flat.where(key)}: required parameter is missing')
+            return default
+        v = self.flat.values[key]
+        try:
+            if kind is bool:
+                if not isinstance(v, bool):
+                    raise TypeError
+                return v
+            if kind is str:
+                if not isinstance(v, str):
+                    raise TypeError
+                return v
+            if kind is int:
+                if isinstance(v, bool) or int(v) != v:
+                    raise TypeError
+                return int(v)
+            if isinstance(v, bool):
+                raise TypeError
+            return float(v)
+        except (TypeError, ValueError):
+            raise ConfigError(f'{self.flat.where(key)}: expected {kind.__name__}, got {v!r}') from None
+
+    def vector(self, key: str, n: int, default: Any = None, positive: bool = False) -> np.ndarray:
+        self.used.add(key)
+        v = self.flat.values.get(key, default)
+        if v is None:
+            raise ConfigError(f'{self.flat.where(key)}: required parameter is missing')
+        arr = np.broadcast_to(np.asarray(v, dtype=object), (n,)) if np.isscalar(v) else np.asarray(v, dtype=object)
+        if arr.shape != (n,) or any(isinstance(a, (bool, str)) or not isinstance(a, (int, float)) for a in arr):
+            raise ConfigError(f'{self.flat.where(key)}: expected {n} numbers, got {v!r}')
+        arr = arr.astype(float)
+        if positive and not np.all(arr > 0):
+            raise ConfigError(f'{self.flat.where(key)}: every value must be > 0, got {v!r}')
+        return arr
+
+    def check_unknown(self) -> None:
+        for key in self.flat.values:
+            if key not in self.used and not key.startswith(self.ignore):
+                raise ConfigError(f'{self.flat.where(key)}: unknown parameter')
+
+
+SHARED_KEYS_IGNORED_BY_NODES = ('use_sim_time',)
+
+
+def servo_period(r: Reader) -> float:
+    ts = r.get('servo_period', 1e-4)
+    if not ts > 0:
+        raise ConfigError(f'{r.flat.where("servo_period")}: must be > 0, got {ts}')
+    return ts
+
+
+def trajectory_from(r: Reader) -> CircleSine:
+    """The shared ``trajectory.*`` keys (all nodes see them through ``/**``)."""
+    d = CircleSine()
+    center = r.vector('trajectory.center', 2, d.center)
+    return CircleSine(
+        center=(float(center[0]), float(center[1])),
+        radius=r.get('trajectory.radius', d.radius),
+        frequency=r.get('trajectory.frequency', d.frequency),
+        circle_phase=np.deg2rad(r.get('trajectory.circle_phase_deg', 0.0)),
+        b_amplitude=np.deg2rad(r.get('trajectory.b_amplitude_deg', 5.0)),
+        b_frequency=r.get('trajectory.b_frequency', d.b_frequency),
+        b_phase=np.deg2rad(r.get('trajectory.b_phase_deg', 0.0)),
+    )
+
+
+def body_from(r: Reader, prefix: str) -> TapmpParams:
+    d = TapmpParams()
+    return TapmpParams(*(r.get(f'{prefix}.{k}', getattr(d, k)) for k in ('mp', 'm1', 'm2', 'm3', 'Iy', 'L1', 'g')))
+
+
+def model_form(r: Reader, key: str, default: str) -> str:
+    form = r.get(key, default, str)
+    if form not in MODELS:
+        raise ConfigError(f'{r.flat.where(key)}: expected one of {MODELS}, got {form!r}')
+    return form
+
+
+@dataclass(frozen=True)
+class PlantSetup:
+    """Everything the plant node / runner needs: physics, seed, start, run length."""
+
+    params: PlantParams
+    seed: int
+    start: str
+    duration: float
+    trajectory: CircleSine
+
+    @property
+    def ticks(self) -> int:
+        return int(round(self.duration / self.params.servo_period))
+
+
+def plant_from(flat: Flat) -> PlantSetup:
+    r = Reader(flat, SHARED_KEYS_IGNORED_BY_NODES)
+    inf3 = [np.inf] * 3
+    params = PlantParams(
+        body=body_from(r, 'body'),
+        model=model_form(r, 'model', 'exact'),
+        servo_period=servo_period(r),
+        substeps=r.get('substeps', 1, int),
+        viscous=tuple(r.vector('viscous', 3, 0.0)),
+        coulomb=tuple(r.vector('coulomb', 3, 0.0)),
+        coulomb_velocity=r.get('coulomb_velocity', 1e-4),
+        force_limit=tuple(r.vector('force_limit', 3, inf3, positive=True)),
+        force_per_command_unit=r.get('force_per_command_unit', 1.0),
+        encoder_lsb=r.get('encoder_lsb', 0.0),
+        noise_std=r.get('noise_std', 0.0),
+        command_delay=r.get('command_delay', 0, int),
+    )
+    start = r.get('start', 'on_trajectory', str)
+    if start not in ('on_trajectory', 'at_rest'):
+        raise ConfigError(f"{flat.where('start')}: expected 'on_trajectory' or 'at_rest', got {start!r}")
+    if params.substeps < 1 or params.command_delay < 0 or params.coulomb_velocity <= 0:
+        raise ConfigError(f'{flat.node}: substeps ≥ 1, command_delay ≥ 0 and coulomb_velocity > 0 required')
+    setup = PlantSetup(params, r.get('seed', 0, int), start, r.get('duration', 2.5), trajectory_from(r))
+    r.check_unknown()
+    return setup
+
+
+LAWS = ('apd_dc', 'sc_dc', 'pd', 'spd', 'spd_tde', 'sc_tde')
+
+
+@dataclass(frozen=True)
+class ControllerSetup:
+    """The control law and its parts, built by :func:`build_controller`."""
+
+    law: str
+    servo_period: float
+    parts: dict[str, Any]
+
+
+def _gains(r: Reader, law: str, n: int) -> dict[str, np.ndarray]:
+    g = f'gains.{law}.'
+    if law == 'apd_dc':
+        return {'kp': r.vector(g + 'kp', n, positive=True), 'kv': r.vector(g + 'kv', n, positive=True),
+                'K_T1': r.vector(g + 'K_T1', n)}
+    if law == 'sc_dc':
+        return {k: r.vector(g + k, n, positive=True) for k in ('lambda_p', 'lambda_v', 'B', 'D', 'K_T')}
+    if law in ('pd', 'spd'):
+        out = {'kp': r.vector(g + 'kp', n, positive=True), 'kd': r.vector(g + 'kd', n, positive=True)}
+        if law == 'spd':
+            out['beta'] = r.vector(g + 'beta', n, positive=True)
+        return out
+    if law == 'spd_tde':
+        return {k: r.vector(g + k, n, positive=True) for k in ('kp_star', 'kd_star', 'beta_star', 'M_bar')}
+    return {k: r.vector(g + k, n, positive=True) for k in ('lambda_p', 'lambda_v', 'B', 'D', 'M_bar')}
+
+
+def controller_from(flat: Flat, n: int = 3) -> ControllerSetup:
+    r = Reader(flat, SHARED_KEYS_IGNORED_BY_NODES + ('gains.', 'trajectory.', 'duration'))
+    law = r.get('law', None, str)
+    if law not in LAWS:
+        raise ConfigError(f"{flat.where('law')}: expected one of {LAWS}, got {law!r}")
+    parts = {'gains': _gains(r, law, n), 'model': body_from(r, 'model'),
+             'model_form': model_form(r, 'model_form', 'eq13'),
+             'command_limit': r.vector('command_limit', n, [np.inf] * n, positive=True)}
+    setup = ControllerSetup(law, servo_period(r), parts)
+    r.check_unknown()
+    for key in flat.values:  # gains of other laws may sit in the file; those of this law must all be known
+        if key.startswith(f'gains.{law}.') and key not in r.used:
+            raise ConfigError(f'{flat.where(key)}: unknown parameter')
+    return setup
+
+
+def build_controller(setup: ControllerSetup) -> Controller:
+    """Compose the law from shared parts — each paper's controller is a configuration of these."""
+    g, p = setup.parts['gains'], setup.parts
+    dyn_comp = lambda K: comp.TapmpDynamicsCompensation(K, p['model'], p['model_form'])  # noqa: E731
+    shaper, feedback, compensation = {
+        'apd_dc': lambda: (err.TrackingError(), fb.PDFeedback(g['kp'], g['kv']), dyn_comp(g['K_T1'])),
+        'sc_dc': lambda: (err.CouplingIntegralError(g['B']), fb.SyncFeedback(g['lambda_v'], g['lambda_p'], g['D']),
+                          dyn_comp(g['K_T'])),
+        'pd': lambda: (err.TrackingError(), fb.PDFeedback(g['kp'], g['kd']), comp.NoCompensation()),
+        'spd': lambda: (err.CrossCoupledError(g['beta']), fb.PDFeedback(g['kp'], g['kd']), comp.NoCompensation()),
+        'spd_tde': lambda: (err.CrossCoupledError(g['beta_star']),
+                            fb.PDFeedback(g['M_bar'] * g['kp_star'], g['M_bar'] * g['kd_star']),
+                            comp.TimeDelayEstimation(g['M_bar'])),
+        'sc_tde': lambda: (err.CouplingIntegralError(g['B']), fb.SyncFeedback(g['lambda_v'], g['lambda_p'], g['D']),
+                           comp.TimeDelayEstimation(g['M_bar'])),
+    }[setup.law]()
+    return Controller(shaper, feedback, compensation, p['command_limit'], setup.law)
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """A whole experiment as the in-process runner sees it."""
+
+    plant: PlantSetup
+    controller: ControllerSetup
+    sources: tuple[str, ...]
+
+
+def load_run(paths: list[str | Path]) -> RunConfig:
+    flats = load_param_files(paths)
+    plant = plant_from(flats['plant'])
+    ctrl = controller_from(flats['controller'])
+    if not np.isclose(ctrl.servo_period, plant.params.servo_period, rtol=0, atol=1e-15):
+        raise ConfigError(f"{flats['controller'].where('servo_period')}: {ctrl.servo_period} differs from the "
+                          f"plant's servo period {plant.params.servo_period}")
+    return RunConfig(plant, ctrl, tuple(str(p) for p in paths))

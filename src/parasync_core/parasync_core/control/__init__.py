@@ -1,0 +1,1 @@
+"""Synchronization controllers composed from shared parts (error shaping, feedback, compensation)."""

@@ -1,0 +1,61 @@
+"""Error statistics in the layout of 000 Tables 1–3 and 001 Tables 3–8, from time-series arrays only.
+
+Inputs are primary data: the joint reference q_d(t_k) that was commanded to be tracked and the encoder
+readings q(t_k). Task-space errors compare x_d(t_k) with FK(q(t_k)) (the platform pose the encoders imply).
+STD uses N − 1 in the denominator (MATLAB's ``std``, as the papers' tables were most likely made).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .control.errors import synchronization_error
+from .tapmp import kinematics as kin
+
+
+def std(a: np.ndarray) -> np.ndarray:
+    """Sample standard deviation over time (axis 0), ddof = 1."""
+    return np.std(a, axis=0, ddof=1)
+
+
+def mae(a: np.ndarray) -> np.ndarray:
+    """Mean absolute error over time (axis 0)."""
+    return np.mean(np.abs(a), axis=0)
+
+
+def rmse(a: np.ndarray) -> np.ndarray:
+    """Root-mean-square error over time (axis 0), 001 eq. 39."""
+    return np.sqrt(np.mean(np.square(a), axis=0))
+
+
+def reduction_percent(baseline: np.ndarray, proposed: np.ndarray) -> np.ndarray:
+    """100 (1 − proposed / baseline): the "Reduction (%)" rows of 000 Tables 1–6."""
+    return 100.0 * (1.0 - np.asarray(proposed) / np.asarray(baseline))
+
+
+@dataclass(frozen=True)
+class ErrorSeries:
+    """Per-tick errors [m, m, (m, m, rad)] rebuilt from references and encoder readings."""
+
+    t: np.ndarray
+    tracking: np.ndarray         # e = q_d − q, (N, n)
+    synchronization: np.ndarray  # e_s, ring order, (N, n)
+    task: np.ndarray | None      # x_d − FK(q), (N, 3) for the TAPMP
+
+
+def error_series(t: np.ndarray, q_ref: np.ndarray, q_meas: np.ndarray, x_ref: np.ndarray | None = None,
+                 L1: float | None = None) -> ErrorSeries:
+    """Tracking (eq. 15), synchronization (eq. 18) and, given x_ref and L1, task-space errors."""
+    e = np.asarray(q_ref) - np.asarray(q_meas)
+    task = None if x_ref is None else np.asarray(x_ref) - kin.forward(q_meas, L1)
+    return ErrorSeries(np.asarray(t), e, synchronization_error(e), task)
+
+
+def summary(err: ErrorSeries) -> dict[str, dict[str, list[float]]]:
+    """STD, MAE and RMSE of each error group, SI units, one value per motor/axis."""
+    groups = {'tracking': err.tracking, 'synchronization': err.synchronization}
+    if err.task is not None:
+        groups['task'] = err.task
+    return {g: {'std': std(a).tolist(), 'mae': mae(a).tolist(), 'rmse': rmse(a).tolist()}
+            for g, a in groups.items()}

@@ -1,0 +1,104 @@
+"""The stand-in for the PMAC rig: TAPMP rigid-body dynamics plus the cabinet's non-idealities.
+
+Functional form after Gymnasium's ``transition(state, action, rng, params)``: frozen parameters, an immutable
+state, pure functions. Randomness (encoder noise) only through a ``numpy.random.Generator`` passed in.
+
+One servo tick k (period Ts):
+1. ``measure``: the encoders report q_k = LSB · round((IK(x(t_k)) + noise) / LSB).
+2. the controller answers with command u_k (command units);
+3. ``transition``: the amplifier applies f = clip(κ u_(k−d), ±f_max) newtons (κ = force_per_command_unit,
+   d = command_delay ticks of computation/transport delay, zero before the first command arrives), held
+   constant (zero-order hold) while RK4 integrates M(x) ẍ + C ẋ + G = Jᵀ (f + f_friction) over [t_k, t_(k+1)]
+   in ``substeps`` equal steps; motor friction f_friction = −c_v q̇ − F_c tanh(q̇ / v_s) (smooth sign).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .integrators import rk4
+from .tapmp import dynamics as dyn
+from .tapmp import kinematics as kin
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    """Plant ("true") parameters; every non-ideality can be switched off with a zero."""
+
+    body: dyn.TapmpParams = field(default_factory=dyn.TapmpParams)
+    model: str = 'exact'                       # mass matrix of the physics, see tapmp.dynamics
+    servo_period: float = 1e-4                 # Ts [s] (PMAC servo at 10 kHz)
+    substeps: int = 1                          # RK4 steps per servo period
+    viscous: tuple[float, ...] = (0.0, 0.0, 0.0)    # c_v per motor [N·s/m]
+    coulomb: tuple[float, ...] = (0.0, 0.0, 0.0)    # F_c per motor [N]
+    coulomb_velocity: float = 1e-4             # v_s of tanh(q̇ / v_s) [m/s]
+    force_limit: tuple[float, ...] = (np.inf, np.inf, np.inf)  # amplifier saturation per motor [N]
+    force_per_command_unit: float = 1.0        # κ [N per command unit]; 1 with SI force commands
+    encoder_lsb: float = 0.0                   # grating resolution [m] (100 nm on the TAPMP); 0 = ideal
+    noise_std: float = 0.0                     # Gaussian position noise before quantization [m]
+    command_delay: int = 0                     # d, ticks between a command and its application
+
+    @property
+    def n_joints(self) -> int:
+        return 3
+
+
+@dataclass(frozen=True)
+class PlantState:
+    """Tick index, task-space pose and velocity, commands not yet applied, last applied motor forces."""
+
+    k: int
+    x: np.ndarray
+    xd: np.ndarray
+    pending: tuple[np.ndarray, ...]
+    applied: np.ndarray
+
+
+def initial_state(params: PlantParams, x0: np.ndarray, xd0: np.ndarray | None = None) -> PlantState:
+    """At rest (``xd0`` None) or moving at ``xd0``; no pending command, zero force applied."""
+    n = params.n_joints
+    xd0 = np.zeros(3) if xd0 is None else np.asarray(xd0, dtype=float)
+    pending = tuple(np.zeros(n) for _ in range(params.command_delay))
+    return PlantState(0, np.asarray(x0, dtype=float), xd0, pending, np.zeros(n))
+
+
+def measure(state: PlantState, rng: np.random.Generator, params: PlantParams) -> np.ndarray:
+    """Encoder reading of the three motors [m]: noise, then quantization to the grating LSB."""
+    q = kin.inverse(state.x, params.body.L1)
+    if params.noise_std > 0.0:
+        q = q + rng.normal(0.0, params.noise_std, q.shape)
+    if params.encoder_lsb > 0.0:
+        q = params.encoder_lsb * np.round(q / params.encoder_lsb)
+    return q
+
+
+def friction(qd: np.ndarray, params: PlantParams) -> np.ndarray:
+    """Motor friction force f = −c_v q̇ − F_c tanh(q̇ / v_s) [N]."""
+    f = -np.asarray(params.viscous) * qd
+    if any(params.coulomb):
+        f = f - np.asarray(params.coulomb) * np.tanh(qd / params.coulomb_velocity)
+    return f
+
+
+def motor_force(command: np.ndarray, params: PlantParams) -> np.ndarray:
+    """Amplifier output f = clip(κ u, ±f_max) [N]."""
+    limit = np.asarray(params.force_limit)
+    return np.clip(params.force_per_command_unit * np.asarray(command, dtype=float), -limit, limit)
+
+
+def derivative(y: np.ndarray, force: np.ndarray, params: PlantParams) -> np.ndarray:
+    """ẏ for y = (x, ẋ) under constant motor forces ``force``."""
+    x, xd = y[:3], y[3:]
+    J = kin.jacobian(x, params.body.L1)
+    u = J.T @ (force + friction(J @ xd, params))
+    return np.concatenate([xd, dyn.accel(x, xd, u, params.body, params.model)])
+
+
+def transition(state: PlantState, command: np.ndarray, params: PlantParams) -> PlantState:
+    """Advance one servo period with the command of this tick (applied after ``command_delay`` ticks)."""
+    queue = state.pending + (np.asarray(command, dtype=float),)
+    force = motor_force(queue[0], params)
+    h = params.servo_period / params.substeps
+    y = rk4(lambda y: derivative(y, force, params), np.concatenate([state.x, state.xd]), h, params.substeps)
+    return replace(state, k=state.k + 1, x=y[:3], xd=y[3:], pending=queue[1:], applied=force)

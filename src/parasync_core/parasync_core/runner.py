@@ -1,0 +1,59 @@
+"""In-process runner: plant + controller + reference in one loop, the fast path and the graph's ground truth.
+
+The loop is the cabinet's lock-step servo cycle: measure at t_k, controller answers, plant advances to
+t_(k+1). The rclpy graph runs the same three steps in three processes with the same objects.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import plant as pl
+from .config import RunConfig, build_controller, load_run
+from .control.controller import Reference
+from .tapmp import kinematics as kin
+from .timeseries import TimeSeries
+
+
+def reference_arrays(cfg: RunConfig) -> dict[str, np.ndarray]:
+    """Task and joint references at every tick t_k = k Ts (the trajectory node streams the same numbers)."""
+    t = np.arange(cfg.plant.ticks) * cfg.plant.params.servo_period
+    return reference_at(cfg, t)
+
+
+def reference_at(cfg: RunConfig | object, t: np.ndarray) -> dict[str, np.ndarray]:
+    plant = cfg.plant if isinstance(cfg, RunConfig) else cfg
+    x, xd, xdd = plant.trajectory.sample(t)
+    q, qd, qdd = kin.joint_reference(x, xd, xdd, plant.params.body.L1)
+    return {'t': t, 'x': x, 'xd': xd, 'xdd': xdd, 'q': q, 'qd': qd, 'qdd': qdd}
+
+
+def start_state(setup) -> pl.PlantState:
+    """On the trajectory with its initial velocity (default) or at rest at the trajectory's first pose."""
+    x0, xd0, _ = setup.trajectory.sample(0.0)
+    return pl.initial_state(setup.params, x0, xd0 if setup.start == 'on_trajectory' else None)
+
+
+def run(cfg: RunConfig) -> TimeSeries:
+    """Simulate the whole configured duration and return every tick's data."""
+    p = cfg.plant.params
+    ref = reference_arrays(cfg)
+    ctrl = build_controller(cfg.controller)
+    rng = np.random.default_rng(cfg.plant.seed)
+    state = start_state(cfg.plant)
+    n, N = p.n_joints, cfg.plant.ticks
+    q_meas, command, applied, x_true = (np.empty((N, n)) for _ in range(4))
+    for k in range(N):
+        x_true[k] = state.x
+        q_meas[k] = pl.measure(state, rng, p)
+        r = Reference(ref['q'][k], ref['qd'][k], ref['qdd'][k], ref['x'][k], ref['xd'][k], ref['xdd'][k])
+        command[k] = ctrl.step(q_meas[k], r, p.servo_period)
+        state = pl.transition(state, command[k], p)
+        applied[k] = state.applied
+    return TimeSeries(ref['t'], q_meas, ref['q'], ref['qd'], ref['qdd'], ref['x'], ref['xd'], ref['xdd'],
+                      command, applied, x_true,
+                      meta={'law': cfg.controller.law, 'sources': list(cfg.sources), 'L1': p.body.L1,
+                            'servo_period': p.servo_period, 'source': 'in-process'})
+
+
+def run_files(paths: list[str]) -> TimeSeries:
+    return run(load_run(paths))
