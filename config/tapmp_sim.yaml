@@ -1,0 +1,66 @@
+# ParaSync default experiment: the TAPMP of 000 Section 5 (simulation), 10 kHz servo, circle + sine reference.
+# A ROS 2 parameter file: the same file configures the in-process runner (parasync-sim) and the nodes
+# (ros2 run … --ros-args --params-file). Units are SI throughout (m, rad, N, s); see README "Units".
+# Choose the law with an overlay: config/laws/apd_dc.yaml or config/laws/sc_dc.yaml.
+/**:
+  ros__parameters:
+    use_sim_time: true
+    servo_period: 1.0e-4          # s, PMAC servo cycle (000 Section 6.1: 0.0001 s)
+    duration: 2.5                 # s, one full circle at 0.4 Hz
+    trajectory:                   # 000 Section 5.2; start and B phase are not in the paper (README)
+      center: [0.0, -0.01]        # m, (X, Z)
+      radius: 0.01                # m
+      frequency: 0.4              # Hz
+      circle_phase_deg: 0.0       # X = cx + r sin(2π f t + φ), Z = cz + r cos(2π f t + φ): starts at home
+      b_amplitude_deg: 5.0        # B = A sin(2π f_B t + φ_B)
+      b_frequency: 0.4            # Hz
+      b_phase_deg: 0.0
+
+plant:
+  ros__parameters:
+    # The rig's "true" body and drive train. The controller's model keeps the paper's identified values
+    # (000 Section 3); the differences are what an identification leaves: +0.4 % platform, +0.3 %/+4.3 %/+0.2 %
+    # motor-block masses, +0.4 % Iy. Together with the friction below they are chosen (by simulation, see
+    # README "Default non-idealities") so that APD–DC's tracking errors have the magnitude and the pattern
+    # of 000 Table 1 (a few µm, middle motor q2 the worst): with Λp = 8000 N/m, 1 µm is only 8 mN of
+    # unmodelled force.
+    body: {mp: 1.842, m1: 4.79, m2: 2.03, m3: 4.785, Iy: 7.8e-3, L1: 0.09, g: 9.8}
+    model: exact                  # diag(mp, mp, Iy) + Jᵀ diag(m1, m2, m3) J (eq 13 as printed assumes m1 = m3)
+    substeps: 1                   # RK4 steps per servo period
+    viscous: [0.3, 1.2, 0.35]     # N·s/m per motor (unmodelled by the controller)
+    coulomb: [0.02, 0.10, 0.025]  # N per motor, smooth sign tanh(q̇ / coulomb_velocity)
+    coulomb_velocity: 1.0e-4      # m/s
+    force_limit: [300.0, 300.0, 300.0]   # N, amplifier saturation
+    force_per_command_unit: 1.0   # N per command unit (SI convention: command = force)
+    encoder_lsb: 1.0e-7           # m, 100 nm grating (RGH22S30D61)
+    noise_std: 2.0e-8             # m, encoder read noise before quantization
+    command_delay: 1              # servo periods of computation delay (command k applied from t_(k+1))
+    start: on_trajectory          # on_trajectory | at_rest
+    seed: 1
+
+controller:
+  ros__parameters:
+    law: sc_dc                    # apd_dc | sc_dc (pd | spd | spd_tde | sc_tde: see issue 4)
+    model: {mp: 1.835, m1: 4.776, m2: 1.946, m3: 4.775, Iy: 7.768e-3, L1: 0.09, g: 9.8}  # identified (000 Sec. 3)
+    model_form: eq13              # the controller computes M(x), C(x, ẋ) with eq 13 as printed
+    command_limit: [300.0, 300.0, 300.0]
+    gains:
+      sc_dc:                      # eq 40, SI reading: Λp in N/m, Λv in N·s/m, B and D in 1/s, K_T = 1
+        lambda_p: [8000.0, 8000.0, 8850.0]
+        lambda_v: [150.0, 158.5, 108.5]
+        B: [0.0005, 8.1, 1.5]
+        D: [200.0, 200.0, 200.0]
+        K_T: [1.0, 1.0, 1.0]
+      apd_dc:                     # eq 41: k_p = Λp, k_v = Λv, K_T1 = K_T
+        kp: [8000.0, 8000.0, 8850.0]
+        kv: [150.0, 158.5, 108.5]
+        K_T1: [1.0, 1.0, 1.0]
+
+trajectory:
+  ros__parameters:
+    chunk_points: 500             # reference points per JointTrajectory message (0.05 s)
+    lead_chunks: 4                # chunks kept ahead of /clock (the controller's rotary buffer)
+
+recorder:
+  ros__parameters:
+    output: bags/run.mcap

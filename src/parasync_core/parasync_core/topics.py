@@ -1,0 +1,69 @@
+"""The node graph's topics: names, ROS 2 message types and QoS, as plain data (no rclpy).
+
+Every node, the recorder, the bag export and the analysis take names and types from here, so the graph,
+the bags and the report cannot drift apart.
+
+Stamps: tick k is at t_k = k · Ts, carried as integer nanoseconds k · round(Ts · 1e9) (never accumulated).
+
+/clock             rosgraph_msgs/msg/Clock        plant, once per tick, clock = t_k
+/joint_states      sensor_msgs/msg/JointState     plant, ticks 0 … N: position = encoder reading [m or rad],
+                                                  velocity = backward difference [m/s], effort = motor force
+                                                  applied over [t_(k-1), t_k) [N] (zeros at k = 0)
+/joint_commands    sensor_msgs/msg/JointState     controller, ticks 0 … N−1: effort = command [command units],
+                                                  header.stamp = t_k of the measurement it answers
+/reference/joint   trajectory_msgs/msg/JointTrajectory  trajectory, chunks streamed ahead: header.stamp = t of
+/reference/task    trajectory_msgs/msg/JointTrajectory  the first point, point j at time_from_start = j · Ts,
+                                                  positions/velocities/accelerations (joint q1… / task X, Z, B)
+/parasync/events   std_msgs/msg/String            every node, JSON objects {"event": …, "node": …, …}
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+CLOCK = '/clock'
+JOINT_STATES = '/joint_states'
+JOINT_COMMANDS = '/joint_commands'
+REFERENCE_JOINT = '/reference/joint'
+REFERENCE_TASK = '/reference/task'
+EVENTS = '/parasync/events'
+
+TYPES: dict[str, str] = {
+    CLOCK: 'rosgraph_msgs/msg/Clock',
+    JOINT_STATES: 'sensor_msgs/msg/JointState',
+    JOINT_COMMANDS: 'sensor_msgs/msg/JointState',
+    REFERENCE_JOINT: 'trajectory_msgs/msg/JointTrajectory',
+    REFERENCE_TASK: 'trajectory_msgs/msg/JointTrajectory',
+    EVENTS: 'std_msgs/msg/String',
+}
+
+TASK_AXES = ('X', 'Z', 'B')
+
+
+@dataclass(frozen=True)
+class Qos:
+    """A QoS profile as data: reliability 'reliable'|'best_effort', durability 'volatile'|'transient_local'."""
+
+    depth: int
+    reliability: str = 'reliable'
+    durability: str = 'volatile'
+
+
+#: Deep reliable queues on the data path: the lock-step loop never has more than a few messages in flight
+#: between plant and controller, the depth is for the recorder, which must never lose one.
+DATA_QOS = Qos(depth=10000)
+#: Events are latched so that a late-joining recorder still gets the run's start-up events.
+EVENTS_QOS = Qos(depth=1000, durability='transient_local')
+#: /clock as rosgraph's default: reliable, volatile.
+CLOCK_QOS = Qos(depth=10000)
+
+QOS: dict[str, Qos] = {t: DATA_QOS for t in TYPES} | {CLOCK: CLOCK_QOS, EVENTS: EVENTS_QOS}
+
+
+def joint_names(n: int) -> list[str]:
+    """Joint names q1 … qn, as in /joint_states."""
+    return [f'q{i + 1}' for i in range(n)]
+
+
+def tick_ns(servo_period: float) -> int:
+    """One servo period in integer nanoseconds."""
+    return round(servo_period * 1e9)
