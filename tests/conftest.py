@@ -1,0 +1,26 @@
+"""Shared test set-up: ROS discovery confined to this machine, one DDS domain per test process."""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / 'config'
+
+# The network rule: DDS discovery never leaves localhost, and parallel runs do not share a domain.
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 50))
+
+
+@pytest.fixture
+def default_config() -> list[str]:
+    """The main job's configuration files (default experiment, SC–DC)."""
+    return [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml')]
+
+
+def venv_bin(name: str) -> str:
+    """An executable installed next to the running interpreter (the project venv's console scripts)."""
+    return str(Path(sys.executable).parent / name)

@@ -1,0 +1,46 @@
+"""Parameter files → frozen dataclasses; every refusal names file, node and key."""
+import numpy as np
+import pytest
+
+from parasync_core.config import ConfigError, load_run
+
+from conftest import CONFIG
+
+BASE = str(CONFIG / 'tapmp_sim.yaml')
+
+
+def test_default_config_loads_paper_gains_in_si():
+    cfg = load_run([BASE])
+    g = cfg.controller.parts['gains']
+    assert cfg.controller.law == 'sc_dc'
+    np.testing.assert_array_equal(g['lambda_p'], [8000, 8000, 8850])
+    np.testing.assert_array_equal(g['B'], [0.0005, 8.1, 1.5])
+    assert cfg.plant.params.servo_period == 1e-4 and cfg.plant.ticks == 25000
+    assert cfg.plant.params.encoder_lsb == 1e-7
+    assert cfg.controller.parts['model'].m2 == 1.946      # identified, not the plant's true 2.03
+    assert cfg.plant.params.body.m2 == 2.03
+
+
+def test_law_overlay_overrides_the_base_file():
+    assert load_run([BASE, str(CONFIG / 'laws' / 'apd_dc.yaml')]).controller.law == 'apd_dc'
+
+
+@pytest.mark.parametrize('overlay,message', [
+    ('plant: {ros__parameters: {viscous: [1.0, 2.0]}}', 'plant.viscous: expected 3 numbers'),
+    ('plant: {ros__parameters: {seed: "one"}}', 'plant.seed: expected int'),
+    ('plant: {ros__parameters: {frobnicate: 1}}', 'plant.frobnicate: unknown parameter'),
+    ('plant: {ros__parameters: {start: sideways}}', "plant.start: expected 'on_trajectory' or 'at_rest'"),
+    ('controller: {ros__parameters: {law: lqr}}', 'controller.law: expected one of'),
+    ('controller: {ros__parameters: {gains: {sc_dc: {D: [200, -1, 200]}}}}', 'controller.gains.sc_dc.D: every value must be > 0'),
+    ('controller: {ros__parameters: {gains: {sc_dc: {gamma: 1}}}}', 'controller.gains.sc_dc.gamma: unknown parameter'),
+    ('controller: {ros__parameters: {servo_period: 2.0e-4}}', 'differs from the plant'),
+    ('tracker: {ros__parameters: {a: 1}}', "unknown node section 'tracker'"),
+    ('plant: {a: 1}', "expected exactly one key 'ros__parameters'"),
+])
+def test_bad_parameters_are_refused_naming_file_node_and_key(tmp_path, overlay, message):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(overlay + '\n')
+    with pytest.raises(ConfigError) as exc:
+        load_run([BASE, str(bad)])
+    assert message in str(exc.value)
+    assert 'bad.yaml' in str(exc.value)

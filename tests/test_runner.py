@@ -1,0 +1,84 @@
+"""The in-process runner: determinism, stability, and the paper's headline comparison (000 Tables 1–2)."""
+import dataclasses
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from parasync_core import metrics, runner
+from parasync_core.config import load_run
+
+from conftest import CONFIG
+
+BASE = str(CONFIG / 'tapmp_sim.yaml')
+
+
+def short(paths, duration=0.05, **plant):
+    cfg = load_run(paths)
+    setup = dataclasses.replace(cfg.plant, duration=duration, **plant)
+    return runner.run(dataclasses.replace(cfg, plant=setup))
+
+
+def test_same_seed_same_arrays_other_seed_other_noise():
+    a, b = short([BASE]), short([BASE])
+    for f in ('q_meas', 'command', 'applied', 'x_true'):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
+    c = short([BASE], seed=2)
+    assert not np.array_equal(a.q_meas, c.q_meas)
+
+
+@pytest.fixture(scope='module')
+def paper_runs():
+    """The default experiment (Section 5.2, 2.5 s at 10 kHz) with each law."""
+    return {law: runner.run_files([BASE, str(CONFIG / 'laws' / f'{law}.yaml')]) for law in ('apd_dc', 'sc_dc')}
+
+
+def summaries(runs):
+    return {law: metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref, ts.meta['L1']))
+            for law, ts in runs.items()}
+
+
+def test_sc_dc_beats_apd_dc_by_70_percent_on_every_motor(paper_runs):
+    s = summaries(paper_runs)
+    for group in ('tracking', 'synchronization'):
+        red = metrics.reduction_percent(np.array(s['apd_dc'][group]['mae']), np.array(s['sc_dc'][group]['mae']))
+        assert np.all(red >= 70.0), (group, red)
+
+
+def test_errors_are_micrometre_level_with_table_1_pattern(paper_runs):
+    s = summaries(paper_runs)
+    apd = np.array(s['apd_dc']['tracking']['mae']) * 1e6
+    sc = np.array(s['sc_dc']['tracking']['mae']) * 1e6
+    assert np.all((1 < apd) & (apd < 50)) and np.all((0.2 < sc) & (sc < 10))
+    assert apd[1] == apd.max()        # Table 1: the middle motor q2 is APD–DC's worst
+
+
+def test_runs_are_stable_no_saturation_bounded_rms_force(paper_runs):
+    for ts in paper_runs.values():
+        assert np.all(np.isfinite(ts.applied))
+        assert np.abs(ts.applied).max() < 0.2 * 300.0            # far from the 300 N amplifier limit
+        rms = np.sqrt(np.mean(ts.applied ** 2, axis=0))
+        hold = 1.842 * 9.8 / (2 * np.sqrt(3) / 3)                   # gravity share of motors 1 and 3 [N]
+        assert np.all(rms < 2 * hold)
+        # no limit cycle: the command's tick-to-tick jumps stay small compared with the force itself
+        assert np.percentile(np.abs(np.diff(ts.applied, axis=0)), 99) < 1.0
+
+
+def test_the_core_imports_and_runs_without_rclpy():
+    code = ("import sys\n"
+            "class Block:\n"
+            "    def find_spec(self, name, *a):\n"
+            "        if name.split('.')[0] in ('rclpy', 'rosidl_runtime_py'): raise ImportError('blocked ' + name)\n"
+            "sys.meta_path.insert(0, Block())\n"
+            "import parasync_core, parasync_core.runner, parasync_core.metrics, parasync_core.topics\n"
+            f"import dataclasses; from parasync_core import config, runner\n"
+            f"cfg = config.load_run([{BASE!r}])\n"
+            "cfg = dataclasses.replace(cfg, plant=dataclasses.replace(cfg.plant, duration=0.01))\n"
+            "ts = runner.run(cfg)\n"
+            "assert 'rclpy' not in sys.modules\n"
+            "print(ts.q_meas.shape)\n")
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == '(100, 3)'
