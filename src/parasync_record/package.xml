@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>parasync_record</name>
+  <version>0.1.0</version>
+  <description>ParaSync recorder: an rclpy node that records the graph's topics (serialized, unchanged) to a
+    rosbag2-compatible MCAP file, plus ROS-free bag writing, reading and schema helpers. Needs the Python
+    packages mcap and mcap-ros2-support (pip: mcap, mcap-ros2-support; no rosdep key, see setup.py).</description>
+  <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>parasync_core</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

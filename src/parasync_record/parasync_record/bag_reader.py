@@ -1,0 +1,268 @@
+"""Read ParaSync / rosbag2 MCAP bags, including truncated ones (recorder killed: no summary, no footer). ROS-free.
+
+Complete files are read the ordinary way; a file without a valid footer is scanned record by record and read
+up to the last complete chunk (CRC-checked), and reported as ``truncated``. Messages come in file order, which
+is the order the recorder received them.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any, Iterable, Iterator, NamedTuple
+
+import yaml
+from mcap.exceptions import EndOfFile, McapError
+from mcap.reader import SeekingReader
+from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader, breakup_chunk
+
+MAGIC = b'\x89MCAP0\r\n'
+
+
+class BagError(Exception):
+    """The file is missing, empty or not an MCAP bag (the message names the path)."""
+
+
+class BagTruncatedWarning(UserWarning):
+    """A bag was read up to its last complete chunk because it has no footer (the writer was killed)."""
+
+
+class BagMessage(NamedTuple):
+    topic: str
+    msgtype: str
+    log_time_ns: int
+    data: Any  #: the decoded message, or the CDR bytes with ``decode=False``
+
+
+@dataclass
+class BagInfo:
+    """What is in a bag: per-topic counts and types, log-time range, metadata records, truncation."""
+
+    path: str
+    counts: dict[str, int]
+    types: dict[str, str]
+    start_ns: int | None
+    end_ns: int | None
+    truncated: bool
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    chunk_count: int = 0
+    profile: str = ''
+    library: str = ''
+    reason: str = ''  #: why the file counts as truncated ('' if it is complete)
+
+    @property
+    def message_count(self) -> int:
+        return sum(self.counts.values())
+
+    @property
+    def rosbag2(self) -> dict[str, Any] | None:
+        """The parsed ``serialized_metadata`` YAML of the ``rosbag2`` record, if present."""
+        text = self.metadata.get('rosbag2', {}).get('serialized_metadata')
+        return yaml.safe_load(text) if text else None
+
+
+class _Strict:
+    """A binary file whose read(n) returns exactly n bytes or raises EndOfFile (mcap's stream reader
+    would otherwise parse a short read at the cut as if it were a whole record)."""
+
+    def __init__(self, f: IO[bytes]):
+        self._f = f
+
+    def read(self, n: int = -1) -> bytes:
+        data = self._f.read(n)
+        if n is not None and n >= 0 and len(data) != n:
+            raise EndOfFile()
+        return data
+
+
+def _open(path: str | Path) -> IO[bytes]:
+    path = Path(path)
+    try:
+        f = open(path, 'rb')
+    except OSError as exc:
+        raise BagError(f'{path}: cannot open bag: {exc}') from exc
+    head = f.read(len(MAGIC))
+    if not head:
+        f.close()
+        raise BagError(f'{path}: empty file, not an MCAP bag')
+    if not MAGIC.startswith(head) or (len(head) == len(MAGIC) and head != MAGIC):
+        f.close()
+        raise BagError(f'{path}: not an MCAP file (starts with {head!r})')
+    f.seek(0)
+    return f
+
+
+class _Scan:
+    """Sequential pass over all records; collects schemas, channels, metadata and truncation."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, Channel] = {}
+        self.metadata: dict[str, dict[str, str]] = {}
+        self.header: Header | None = None
+        self.chunk_count = 0
+        self.truncated = False
+        self.reason = ''
+
+    def _stop(self, reason: str) -> None:
+        self.truncated = True
+        self.reason = reason
+
+    def messages(self) -> Iterator[Message]:
+        f = _open(self.path)
+        try:
+            if len(f.read(len(MAGIC))) < len(MAGIC):
+                self._stop('file ends inside the magic')
+                return
+            f.seek(0)
+            records = StreamReader(_Strict(f), emit_chunks=True, validate_crcs=True).records
+            footer = False
+            while True:
+                try:
+                    rec = next(records)
+                except StopIteration:
+                    break
+                except (EndOfFile, McapError, ValueError, EOFError, MemoryError) as exc:
+                    self._stop(f'file ends or is damaged after {self.chunk_count} complete chunks '
+                               f'({type(exc).__name__}: {exc})')
+                    return
+                except Exception as exc:  # noqa: BLE001 - struct.error, zstd/lz4 errors on a cut chunk
+                    self._stop(f'unreadable record after {self.chunk_count} chunks ({type(exc).__name__}: {exc})')
+                    return
+                if isinstance(rec, Chunk):
+                    try:
+                        inner = breakup_chunk(rec, validate_crc=True)
+                    except Exception as exc:  # noqa: BLE001 - a chunk damaged in place
+                        self._stop(f'chunk {self.chunk_count} unreadable ({type(exc).__name__}: {exc})')
+                        return
+                    self.chunk_count += 1
+                    for r in inner:
+                        if isinstance(r, Message):
+                            yield r
+                        else:
+                            self._note(r)
+                elif isinstance(rec, Message):
+                    yield rec
+                elif isinstance(rec, Footer):
+                    footer = True
+                else:
+                    self._note(rec)
+            if not footer:
+                self._stop('no footer')
+        finally:
+            f.close()
+
+    def _note(self, rec: Any) -> None:
+        if isinstance(rec, Schema):
+            self.schemas[rec.id] = rec
+        elif isinstance(rec, Channel):
+            self.channels[rec.id] = rec
+        elif isinstance(rec, Metadata):
+            self.metadata[rec.name] = dict(rec.metadata)
+        elif isinstance(rec, Header):
+            self.header = rec
+
+
+def _summary_info(path: Path) -> BagInfo | None:
+    """BagInfo from the summary section of a complete file, or None if it has none / is cut."""
+    try:
+        with open(path, 'rb') as f:
+            reader = SeekingReader(f, validate_crcs=True)
+            summary = reader.get_summary()
+            if summary is None or summary.statistics is None:
+                return None
+            header = reader.get_header()
+            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    except Exception:  # noqa: BLE001 - any failure means: scan the file instead
+        return None
+    stats = summary.statistics
+    counts: dict[str, int] = {}
+    types: dict[str, str] = {}
+    for cid, ch in summary.channels.items():
+        counts[ch.topic] = counts.get(ch.topic, 0) + stats.channel_message_counts.get(cid, 0)
+        schema = summary.schemas.get(ch.schema_id)
+        types[ch.topic] = schema.name if schema else ''
+    has = stats.message_count > 0
+    return BagInfo(str(path), counts, types, stats.message_start_time if has else None,
+                   stats.message_end_time if has else None, False, metadata, stats.chunk_count,
+                   header.profile, header.library)
+
+
+def inspect(path: str | Path) -> BagInfo:
+    """Counts, types, log-time range, metadata and the truncated flag of a bag. Never fails on a cut
+    file; raises :class:`BagError` for a missing, empty or non-MCAP file."""
+    path = Path(path)
+    _open(path).close()
+    info = _summary_info(path)
+    if info is not None:
+        return info
+    scan = _Scan(path)
+    counts: dict[int, int] = {}
+    start = end = None
+    for m in scan.messages():
+        counts[m.channel_id] = counts.get(m.channel_id, 0) + 1
+        start = m.log_time if start is None or m.log_time < start else start
+        end = m.log_time if end is None or m.log_time > end else end
+    topic_counts: dict[str, int] = {}
+    types: dict[str, str] = {}
+    for cid, ch in scan.channels.items():
+        topic_counts[ch.topic] = topic_counts.get(ch.topic, 0) + counts.get(cid, 0)
+        schema = scan.schemas.get(ch.schema_id)
+        types[ch.topic] = schema.name if schema else ''
+    header = scan.header
+    return BagInfo(str(path), topic_counts, types, start, end, scan.truncated, scan.metadata,
+                   scan.chunk_count, header.profile if header else '', header.library if header else '',
+                   scan.reason)
+
+
+def read_messages(path: str | Path, topics: Iterable[str] | None = None, decode: bool = True,
+                  strict: bool = False) -> Iterator[BagMessage]:
+    """Yield :class:`BagMessage` (topic, msgtype, log_time_ns, message or bytes) in file order.
+
+    ``topics`` restricts to those topics; ``decode`` uses mcap_ros2's DecoderFactory (else CDR bytes).
+    A truncated file yields everything up to its last complete chunk, then warns
+    (:class:`BagTruncatedWarning`), or raises :class:`BagError` with ``strict``.
+    """
+    wanted = set(topics) if topics is not None else None
+    decoders: dict[int, Any] = {}
+    factory = None
+    if decode:
+        from mcap_ros2.decoder import DecoderFactory
+
+        factory = DecoderFactory()
+    scan = _Scan(path)
+    for m in scan.messages():
+        ch = scan.channels.get(m.channel_id)
+        if ch is None:
+            raise BagError(f'{path}: message on unknown channel {m.channel_id}')
+        if wanted is not None and ch.topic not in wanted:
+            continue
+        schema = scan.schemas.get(ch.schema_id)
+        msgtype = schema.name if schema else ''
+        data: Any = m.data
+        if factory is not None:
+            dec = decoders.get(ch.id)
+            if dec is None:
+                dec = factory.decoder_for(ch.message_encoding, schema)
+                if dec is None:
+                    raise BagError(f'{path}: no decoder for {ch.topic} ({ch.message_encoding}, {msgtype})')
+                decoders[ch.id] = dec
+            data = dec(m.data)
+        yield BagMessage(ch.topic, msgtype, m.log_time, data)
+    if scan.truncated:
+        text = f'{path}: truncated bag read up to its last complete chunk: {scan.reason}'
+        if strict:
+            raise BagError(text)
+        warnings.warn(text, BagTruncatedWarning, stacklevel=2)
+
+
+def topic_counts(path: str | Path) -> dict[str, int]:
+    """Messages per topic (from the summary, or counted in a truncated file)."""
+    return inspect(path).counts
+
+
+def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:
+    """The bag's metadata records by name (e.g. ``rosbag2``, ``parasync``); {} for a truncated bag."""
+    return inspect(path).metadata

@@ -1,0 +1,236 @@
+"""Write rosbag2-compatible MCAP bags (profile ``ros2``, ``ros2msg`` schemas, CDR messages). ROS-free.
+
+Messages come either as serialized CDR bytes (:meth:`BagWriter.write_raw`, what the recorder takes off DDS)
+or as plain nested dicts (:meth:`BagWriter.write_message`, serialized with mcap_ros2's dynamic serializer,
+byte-identical to rclpy's), so the graph's recorder and the in-process export write the same bags.
+
+Durability: the file is written unbuffered, so every finished chunk is in the kernel when the next message
+arrives; a SIGKILL loses at most the chunk that was still open (and the summary / footer / metadata, which
+:mod:`parasync_record.bag_reader` detects and reports as ``truncated``).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any, Callable
+
+import yaml
+from mcap.well_known import MessageEncoding, Profile, SchemaEncoding
+from mcap.writer import CompressionType, Writer
+
+from .msgdefs import full_definition, type_hash
+from .qos import parse_offered_qos_profiles
+
+try:
+    from importlib.metadata import version as _version
+    _MCAP_VERSION = _version('mcap')
+except Exception:  # noqa: BLE001 - only used in the library string
+    _MCAP_VERSION = '?'
+
+LIBRARY = f'parasync_record/0.1.0 (mcap-python/{_MCAP_VERSION})'
+DEFAULT_CHUNK_SIZE = 1024 * 1024
+#: rosbag2 metadata version written in the ``rosbag2`` record (Jazzy).
+ROSBAG2_METADATA_VERSION = 9
+
+
+def default_compression() -> CompressionType:
+    """zstd if the ``zstandard`` module is importable (mcap needs it), else none."""
+    try:
+        import zstandard  # noqa: F401
+    except ImportError:
+        return CompressionType.NONE
+    return CompressionType.ZSTD
+
+
+def _compression(value: CompressionType | str | None) -> CompressionType:
+    if value is None or value == 'auto':
+        return default_compression()
+    if isinstance(value, CompressionType):
+        return value
+    names = {'none': CompressionType.NONE, '': CompressionType.NONE, 'lz4': CompressionType.LZ4,
+             'zstd': CompressionType.ZSTD}
+    if value.lower() not in names:
+        raise ValueError(f'compression must be one of auto, none, lz4, zstd; got {value!r}')
+    return names[value.lower()]
+
+
+class _Unbuffered:
+    """A write-only file that hands every write to the OS at once (deliberately not an io.RawIOBase,
+    which mcap's Writer would wrap in a BufferedWriter)."""
+
+    def __init__(self, path: Path):
+        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        self._pos = 0
+
+    def write(self, data) -> int:
+        view = memoryview(data).cast('B')
+        while view:
+            n = os.write(self._fd, view)
+            view = view[n:]
+            self._pos += n
+        return len(data)
+
+    def tell(self) -> int:
+        return self._pos
+
+    def flush(self) -> None:
+        pass
+
+    def fsync(self) -> None:
+        os.fsync(self._fd)
+
+    def close(self) -> None:
+        if self._fd >= 0:
+            os.close(self._fd)
+            self._fd = -1
+
+
+@dataclass
+class _Topic:
+    channel_id: int
+    msgtype: str
+    qos_yaml: str
+    type_hash: str
+    count: int = 0
+    encoder: Callable[[Any], bytes] | None = field(default=None, repr=False)
+
+
+class BagWriter:
+    """A rosbag2-style MCAP writer: one channel per topic, schemas shared per type.
+
+    ``output`` is a path (parent directories are created; written unbuffered) or a binary stream (e.g.
+    ``io.BytesIO``; not closed). ``compression``: 'auto' (zstd if available else none), 'none', 'lz4',
+    'zstd' or a :class:`mcap.writer.CompressionType`.
+    """
+
+    def __init__(self, output: str | os.PathLike | IO[bytes], chunk_size: int = DEFAULT_CHUNK_SIZE,
+                 compression: CompressionType | str | None = 'auto', library: str = LIBRARY):
+        if chunk_size < 1:
+            raise ValueError(f'chunk_size must be ≥ 1, got {chunk_size}')
+        self._file: _Unbuffered | None = None
+        if isinstance(output, (str, os.PathLike)):
+            self.path: Path | None = Path(output)
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._file = _Unbuffered(self.path)
+            stream: Any = self._file
+        else:
+            self.path = None
+            stream = output
+        self.compression = _compression(compression)
+        self._writer = Writer(stream, chunk_size=int(chunk_size), compression=self.compression)
+        self._writer.start(profile=Profile.ROS2, library=library)
+        self._topics: dict[str, _Topic] = {}
+        self._schemas: dict[str, int] = {}
+        self._start_ns: int | None = None
+        self._end_ns: int | None = None
+        self.closed = False
+
+    # -- topics -------------------------------------------------------------------------------------------
+    def add_topic(self, topic: str, msgtype: str, qos_yaml: str = '', definition: str | None = None) -> int:
+        """Register ``topic`` of ``msgtype`` (``pkg/msg/Type``); returns its channel id. Idempotent for the
+        same type; ``definition`` overrides :func:`~parasync_record.msgdefs.full_definition`."""
+        if topic in self._topics:
+            if self._topics[topic].msgtype != msgtype:
+                raise ValueError(f'{topic} already added with type {self._topics[topic].msgtype}')
+            return self._topics[topic].channel_id
+        schema_id = self._schemas.get(msgtype)
+        if schema_id is None:
+            text = definition if definition is not None else full_definition(msgtype)
+            schema_id = self._writer.register_schema(msgtype, SchemaEncoding.ROS2, text.encode())
+            self._schemas[msgtype] = schema_id
+        thash = type_hash(msgtype)
+        channel_id = self._writer.register_channel(
+            topic=topic, message_encoding=MessageEncoding.CDR, schema_id=schema_id,
+            metadata={'offered_qos_profiles': qos_yaml, 'topic_type_hash': thash})
+        self._topics[topic] = _Topic(channel_id, msgtype, qos_yaml, thash)
+        return channel_id
+
+    def channel_id(self, topic: str) -> int:
+        return self._topics[topic].channel_id
+
+    # -- messages -----------------------------------------------------------------------------------------
+    def write_raw(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
+        """Append serialized CDR ``data`` on ``topic`` (sequence numbers count per channel from 0)."""
+        t = self._topics[topic]
+        self._writer.add_message(channel_id=t.channel_id, log_time=log_time_ns, data=data,
+                                 publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
+                                 sequence=t.count)
+        t.count += 1
+        if self._start_ns is None or log_time_ns < self._start_ns:
+            self._start_ns = log_time_ns
+        if self._end_ns is None or log_time_ns > self._end_ns:
+            self._end_ns = log_time_ns
+
+    def serialize(self, topic: str, msg: Any) -> bytes:
+        """CDR bytes of ``msg`` (nested dicts / objects with the type's field names) for ``topic``'s type."""
+        t = self._topics[topic]
+        if t.encoder is None:
+            from mcap_ros2._dynamic import serialize_dynamic
+
+            encoders = serialize_dynamic(t.msgtype, full_definition(t.msgtype))
+            t.encoder = encoders[t.msgtype]
+        return t.encoder(msg)
+
+    def write_message(self, topic: str, msg: Any, log_time_ns: int, publish_time_ns: int | None = None) -> None:
+        """Serialize ``msg`` (plain nested dict) with mcap_ros2's dynamic serializer and append it."""
+        self.write_raw(topic, self.serialize(topic, msg), log_time_ns, publish_time_ns)
+
+    def counts(self) -> dict[str, int]:
+        """Messages written so far, per topic (every added topic, zeros included)."""
+        return {topic: t.count for topic, t in self._topics.items()}
+
+    @property
+    def message_count(self) -> int:
+        return sum(t.count for t in self._topics.values())
+
+    # -- closing ------------------------------------------------------------------------------------------
+    def rosbag2_metadata(self) -> dict[str, Any]:
+        """The BagMetadata rosbag2 (Jazzy, version 9) would serialize for this bag so far."""
+        start = self._start_ns or 0
+        duration = (self._end_ns - start) if self._end_ns is not None else 0
+        name = self.path.name if self.path is not None else ''
+        topics = [{
+            'topic_metadata': {
+                'name': topic, 'type': t.msgtype, 'serialization_format': 'cdr',
+                'offered_qos_profiles': parse_offered_qos_profiles(t.qos_yaml),
+                'type_description_hash': t.type_hash},
+            'message_count': t.count} for topic, t in self._topics.items()]
+        return {
+            'version': ROSBAG2_METADATA_VERSION,
+            'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': self.message_count,
+            'topics_with_message_count': topics,
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [name],
+            'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
+                       'duration': {'nanoseconds': duration}, 'message_count': self.message_count}],
+            'custom_data': {},
+            'ros_distro': os.environ.get('ROS_DISTRO', 'jazzy'),
+        }
+
+    def close(self, extra_metadata: dict[str, str] | None = None) -> None:
+        """Finish the file: the ``rosbag2`` metadata record (``serialized_metadata`` YAML), the ``parasync``
+        record with ``extra_metadata`` if given (values made str), summary, footer. Idempotent."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            self._writer.flush()  # the open chunk first, so data precede the metadata records
+            meta = yaml.safe_dump(self.rosbag2_metadata(), sort_keys=False, default_flow_style=False)
+            self._writer.add_metadata('rosbag2', {'serialized_metadata': meta})
+            if extra_metadata:
+                self._writer.add_metadata('parasync', {str(k): str(v) for k, v in extra_metadata.items()})
+            self._writer.finish()
+        finally:
+            if self._file is not None:
+                self._file.close()
+
+    def __enter__(self) -> 'BagWriter':
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
