@@ -1,0 +1,137 @@
+"""Write an in-process run (a :class:`~parasync_core.timeseries.TimeSeries`) as a bag the graph would have recorded.
+
+Same topics, types, stamps and events as the rclpy graph (see :mod:`parasync_core.topics`), so the offline
+analysis cannot tell the two apart and one code path analyses both. ROS-free: messages are nested dicts
+serialized by :class:`parasync_record.bag_writer.BagWriter` (mcap_ros2's dynamic serializer).
+
+Stamps: tick k is at ``k · round(Ts · 1e9)`` ns, as integer nanoseconds; log time = stamp (simulated time).
+
+What is written, per tick k = 0 … N−1 of the TimeSeries (N = ``len(ts.t)``):
+
+/clock            clock = t_k
+/joint_states     position = q_meas[k], velocity = (q_meas[k] − q_meas[k−1]) / Ts (zeros at k = 0),
+                  effort = applied[k−1] (the force applied over [t_(k−1), t_k); zeros at k = 0)
+/joint_commands   effort = command[k], header.stamp = t_k (the measurement it answers); position and
+                  velocity are empty
+/reference/joint  JointTrajectory chunks of ``chunk_size`` points: header.stamp = t of the first point,
+/reference/task   point j at time_from_start = j · Ts; joint names q1…qn / task names X, Z, B
+/parasync/events  run_info, controller_info (t = 0); one ``published`` per node and run_complete (at t_(N−1))
+
+**The final tick.** The graph's plant also publishes /joint_states at tick N: the reading after the last
+command, whose effort is applied[N−1]. A TimeSeries has no measurement at t_N (``q_meas`` stops at N−1), and
+a JointState with an invented or NaN position would be fake primary data. So the export writes ticks 0 … N−1
+only and **applied[N−1] is not in the exported bag**; :func:`parasync_record.analysis.load_run` then returns
+``applied[N−1] = NaN``. Nothing in the analysis uses ``applied`` (metrics come from encoder readings and
+references only), so exported and recorded bags give the same metrics.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+
+from parasync_core import topics as tp
+from parasync_core.timeseries import TimeSeries
+
+from .bag_writer import BagWriter
+
+#: Default number of trajectory points per /reference/* message.
+DEFAULT_CHUNK = 100
+
+
+def _time(ns: int) -> dict:
+    """builtin_interfaces/Time (or Duration) from integer nanoseconds ≥ 0."""
+    sec, nsec = divmod(int(ns), 1_000_000_000)
+    return {'sec': sec, 'nanosec': nsec}
+
+
+def _header(ns: int) -> dict:
+    return {'stamp': _time(ns), 'frame_id': ''}
+
+
+def _event(**fields) -> dict:
+    return {'data': json.dumps(fields, sort_keys=False)}
+
+
+def servo_period_of(ts: TimeSeries) -> float:
+    """Ts from the TimeSeries' meta (the runner stores it), else from its time axis."""
+    Ts = ts.meta.get('servo_period')
+    if Ts is None:
+        if len(ts.t) < 2:
+            raise ValueError('TimeSeries has no servo_period in meta and fewer than two ticks')
+        Ts = float(np.median(np.diff(ts.t)))
+    return float(Ts)
+
+
+def _trajectory_chunks(names: list[str], pos: np.ndarray, vel: np.ndarray, acc: np.ndarray, tick: int,
+                       chunk_size: int) -> Iterable[tuple[int, dict]]:
+    """(first tick, JointTrajectory dict) per chunk of ``chunk_size`` points."""
+    N = len(pos)
+    for k0 in range(0, N, chunk_size):
+        k1 = min(N, k0 + chunk_size)
+        points = [{'positions': pos[k].tolist(), 'velocities': vel[k].tolist(), 'accelerations': acc[k].tolist(),
+                   'effort': [], 'time_from_start': _time((k - k0) * tick)} for k in range(k0, k1)]
+        yield k0, {'header': _header(k0 * tick), 'joint_names': names, 'points': points}
+
+
+def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: Iterable[str] = (),
+                         chunk_size: int = DEFAULT_CHUNK, platform: str = 'tapmp') -> Path:
+    """Write ``ts`` to an MCAP bag at ``path`` with the graph's topics, types, stamps and events.
+
+    ``law`` goes into the controller_info event (``ts.meta['law']`` is not trusted to be set), ``sources`` into
+    run_info (default: ``ts.meta['sources']``), ``chunk_size`` is the number of trajectory points per
+    /reference/* message. Returns the path. See the module docstring for the final tick.
+    """
+    from .qos import offered_qos_profiles_yaml
+
+    if chunk_size < 1:
+        raise ValueError(f'chunk_size must be ≥ 1, got {chunk_size}')
+    path = Path(path)
+    Ts = servo_period_of(ts)
+    tick = tp.tick_ns(Ts)
+    q = np.asarray(ts.q_meas, dtype=float)
+    N, n = q.shape
+    if N < 1:
+        raise ValueError('TimeSeries has no ticks')
+    sources = list(sources) or list(ts.meta.get('sources', []))
+    L1 = ts.meta.get('L1')
+    names = tp.joint_names(n)
+    zeros = np.zeros((1, n))
+    velocity = np.vstack([zeros, np.diff(q, axis=0) / Ts])
+    effort = np.vstack([zeros, np.asarray(ts.applied, dtype=float)[:-1]])
+    command = np.asarray(ts.command, dtype=float)
+    joint_chunks = _trajectory_chunks(names, ts.q_ref, ts.qd_ref, ts.qdd_ref, tick, chunk_size)
+    task_chunks = _trajectory_chunks(list(tp.TASK_AXES), ts.x_ref, ts.xd_ref, ts.xdd_ref, tick, chunk_size)
+    n_chunks = -(-N // chunk_size)
+    t_end = (N - 1) * tick
+
+    bag = BagWriter(path)
+    try:
+        for topic, msgtype in tp.TYPES.items():
+            bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
+        run_info = {'event': 'run_info', 'node': 'plant', 'servo_period': Ts, 'ticks': N, 'n_joints': n,
+                    'L1': L1, 'platform': platform, 'sources': sources}
+        bag.write_message(tp.EVENTS, _event(**run_info), 0)
+        bag.write_message(tp.EVENTS, _event(event='controller_info', node='controller', law=law), 0)
+        for k in range(N):
+            ns = k * tick
+            if k % chunk_size == 0:  # the trajectory node streams each chunk ahead of its first tick
+                bag.write_message(tp.REFERENCE_JOINT, next(joint_chunks)[1], ns)
+                bag.write_message(tp.REFERENCE_TASK, next(task_chunks)[1], ns)
+            bag.write_message(tp.CLOCK, {'clock': _time(ns)}, ns)
+            bag.write_message(tp.JOINT_STATES, {'header': _header(ns), 'name': names, 'position': q[k].tolist(),
+                                                'velocity': velocity[k].tolist(), 'effort': effort[k].tolist()},
+                              ns)
+            bag.write_message(tp.JOINT_COMMANDS, {'header': _header(ns), 'name': names, 'position': [],
+                                                  'velocity': [], 'effort': command[k].tolist()}, ns)
+        published = {'plant': {tp.CLOCK: N, tp.JOINT_STATES: N}, 'controller': {tp.JOINT_COMMANDS: N},
+                     'trajectory': {tp.REFERENCE_JOINT: n_chunks, tp.REFERENCE_TASK: n_chunks}}
+        for node, counts in published.items():
+            bag.write_message(tp.EVENTS, _event(event='published', node=node, counts=counts), t_end)
+        bag.write_message(tp.EVENTS, _event(event='run_complete', node='plant', ticks=N), t_end)
+    finally:
+        bag.close(extra_metadata={'source': 'export', 'law': law,
+                                  'final_tick': 'ticks 0..N-1 only; applied[N-1] not written'})
+    return path
