@@ -1,0 +1,77 @@
+"""``parasync-analyze BAG [BAG ...] [-o OUT_DIR]``: Tables 1–3 of several bags on stdout, plus a report directory.
+
+Exit status: 0 on success, 1 if a bag cannot be read or analysed (the message names the file), 2 for usage
+errors (argparse).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from . import analysis, bag_reader, report
+
+
+def _reader_errors() -> tuple[type[BaseException], ...]:
+    errs: list[type[BaseException]] = [analysis.AnalysisError, OSError, ValueError, EOFError]
+    if hasattr(bag_reader, 'BagError'):
+        errs.insert(0, bag_reader.BagError)
+    try:
+        from mcap.exceptions import McapError
+        errs.append(McapError)
+    except ImportError:  # pragma: no cover
+        pass
+    return tuple(errs)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog='parasync-analyze',
+        description='Tracking, synchronization and task-space error statistics (000 Tables 1–3) of ParaSync '
+                    'bags, from encoder readings and references only. The first bag is the baseline of the '
+                    '"Reduction (%)" rows, unless an apd_dc bag is compared with an sc_dc bag.')
+    p.add_argument('bags', nargs='+', metavar='BAG', help='MCAP bag file(s) (graph-recorded or exported)')
+    p.add_argument('-o', '--out-dir', default='parasync_report', metavar='OUT_DIR',
+                   help='where report.md, summary.json, summary.csv and the figures go (default: %(default)s)')
+    p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    errors = _reader_errors()
+    runs = []
+    for bag in args.bags:
+        path = Path(bag)
+        t0 = time.perf_counter()
+        try:
+            if not path.exists():
+                raise FileNotFoundError('no such file')
+            if path.is_dir():
+                raise IsADirectoryError('is a directory, expected an .mcap file')
+            if path.stat().st_size == 0:
+                raise analysis.AnalysisError('empty file')
+            run = analysis.analyse(path, series=not args.no_figures)
+        except errors as e:
+            msg = getattr(e, 'strerror', None) or str(e) or type(e).__name__
+            print(f'parasync-analyze: error: {path}: {msg}', file=sys.stderr)
+            return 1
+        except Exception as e:  # noqa: BLE001 - a corrupt file can fail deep inside the readers
+            print(f'parasync-analyze: error: {path}: cannot read bag ({type(e).__name__}: {e})', file=sys.stderr)
+            return 1
+        print(f"{path}: law {run['law']}, {run['ticks']} ticks, {run['duration']:g} s "
+              f"(analysed in {time.perf_counter() - t0:.2f} s)")
+        for w in run['warnings']:
+            print(f'  warning: {w}')
+        runs.append(run)
+    out = report.write_report(runs, args.out_dir, figures=not args.no_figures)
+    print()
+    print(out['markdown_tables'])
+    print(f"Report: {out['report']} (also {out['json'].name}, {out['csv'].name}"
+          + (', ' + ', '.join(p.name for p in out['figures']) if out['figures'] else '') + ')')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
