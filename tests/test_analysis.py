@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -278,3 +279,66 @@ def test_cli_bag_without_joint_states(bags, tmp_path, capsys):
     assert str(path) in err and '/joint_states' in err
     with pytest.raises(analysis.AnalysisError, match='/joint_states'):
         analysis.load_run(path)
+
+
+# ----------------------------------------------------------------------------------------- reading paths
+
+def _rewrite(src, dst, chunk_size: int, keep=lambda topic: True):
+    with BagWriter(dst, chunk_size=chunk_size) as bag:
+        for topic, msgtype in tp.TYPES.items():
+            bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
+        for topic, _, log_ns, data in bag_reader.read_messages(src, decode=False):
+            if keep(topic):
+                bag.write_raw(topic, data, log_ns)
+    return dst
+
+
+@pytest.mark.parametrize('chunk_size', [4096, 1 << 20])
+def test_fast_chunk_walk_equals_bag_reader(bags, tmp_path, chunk_size):
+    path = _rewrite(bags[1]['apd_dc'], tmp_path / 'b.mcap', chunk_size)
+    assert analysis._read_fast(path) == analysis._read(path, truncated=True)  # truncated → bag_reader path
+
+
+def test_truncated_bag_is_analysed_up_to_its_last_chunk(bags, tmp_path):
+    runs, paths = bags
+    ts = runs['apd_dc']
+    full = _rewrite(paths['apd_dc'], tmp_path / 'full.mcap', 4096)
+    cut = tmp_path / 'cut.mcap'
+    cut.write_bytes(full.read_bytes()[:int(full.stat().st_size * 0.6)])
+    r = analysis.load_run(cut)
+    used = len(r.t)
+    assert r.meta['truncated'] is True and 2 <= used < N
+    np.testing.assert_array_equal(r.q_meas, ts.q_meas[:used])
+    np.testing.assert_array_equal(r.q_ref, ts.q_ref[:used])
+    assert any('truncated' in w for w in r.meta['warnings'])
+    assert any('run_complete' in w for w in r.meta['warnings'])
+    assert analysis.analyse(cut)['truncated'] is True
+
+
+# ------------------------------------------------------------------------------- a real in-process run
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
+
+
+@pytest.mark.skipif(not (CONFIG / 'laws' / 'sc_dc.yaml').exists(), reason='no run configuration')
+def test_in_process_runs_through_bags(tmp_path):
+    from parasync_core.runner import run_files
+
+    short = tmp_path / 'short.yaml'
+    short.write_text('/**:\n  ros__parameters:\n    duration: 0.03\n')
+    res = {}
+    for law in ('apd_dc', 'sc_dc'):
+        ts = run_files([str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / f'{law}.yaml'), str(short)])
+        bag = write_timeseries_bag(ts, tmp_path / f'{law}.mcap', ts.meta['law'], ts.meta['sources'])
+        got = analysis.analyse(bag)
+        want = metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref, ts.meta['L1']))
+        for g in want:
+            for s in want[g]:
+                np.testing.assert_allclose(got[g][s], want[g][s], rtol=1e-12, atol=1e-18)
+        assert got['law'] == law and got['ticks'] == len(ts.t)
+        res[law] = got
+    out = report.write_report([res['apd_dc'], res['sc_dc']], tmp_path / 'rep', figures=False)
+    summary = json.loads(out['json'].read_text(encoding='utf-8'))
+    (red,) = summary['reductions_percent']
+    np.testing.assert_allclose(red['tracking']['mae'], metrics.reduction_percent(
+        np.array(res['apd_dc']['tracking']['mae']), np.array(res['sc_dc']['tracking']['mae'])), rtol=1e-12)

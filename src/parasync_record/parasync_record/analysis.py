@@ -16,19 +16,27 @@ Alignment is by tick index, ``k = round(stamp_ns / round(Ts · 1e9))`` (header s
   particular ``applied[N−1]`` for an exported bag (see :mod:`parasync_record.export`);
 * ``x_true`` is NaN: the true pose of a simulated plant is not in a bag.
 
-Speed: /joint_states and /joint_commands are read undecoded and parsed column-wise with numpy (every message of
-a run has the same CDR layout, which is checked byte for byte); references are parsed with ``struct``.
+Speed (≈ 2 s for a 10⁶-message bag, ~333 000 ticks): a complete bag's chunks are walked directly, slicing out
+the raw CDR of the analysed topics (truncated bags go through :func:`bag_reader.read_messages`); JointStates
+and the points of each JointTrajectory are then sliced column-wise out of byte matrices with numpy, after
+checking that every non-data byte repeats the first message's / point's layout (anything else is parsed one
+message at a time).
 """
 from __future__ import annotations
 
+import io
 import json
 import mmap
 import struct
 import warnings
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import Channel
 
 from parasync_core import metrics
 from parasync_core import topics as tp
@@ -327,13 +335,6 @@ def _read_fast(path: Path) -> dict[str, list]:
     runs this loop only slices the decompressed chunks (≈ 1 µs per record). Used only for complete files:
     truncated ones, and anything unexpected here, go through :func:`bag_reader.read_messages`.
     """
-    import io
-    import zlib
-
-    from mcap.data_stream import ReadDataStream
-    from mcap.opcode import Opcode
-    from mcap.records import Channel
-
     raw: dict[str, list] = {t: [] for t in DATA_TOPICS}
     wanted: dict[int, list] = {}
     unpack_q = struct.Struct('<Q').unpack_from
@@ -369,13 +370,6 @@ def _read_fast(path: Path) -> dict[str, list]:
 
 def _walk(buf, records, channel, unpack_q) -> None:
     """The top-level records of an MCAP file up to its footer: chunks decompressed and handed to ``records``."""
-    import io
-    import zlib
-
-    from mcap.data_stream import ReadDataStream
-    from mcap.opcode import Opcode
-    from mcap.records import Channel
-
     pos, end = 8, len(buf)
     while pos < end:
         op = buf[pos]
@@ -481,7 +475,9 @@ def load_run(path: str | Path) -> TimeSeries:
 
     if not raw[tp.JOINT_STATES]:
         present = sorted(t for t, c in (getattr(info, 'counts', None) or {}).items() if c)
-        raise AnalysisError(f'no {tp.JOINT_STATES} messages (topics with messages: {", ".join(present) or "none"})')
+        cut = f'; truncated bag: {info.reason}' if getattr(info, 'truncated', False) else ''
+        raise AnalysisError(f'no {tp.JOINT_STATES} messages (topics with messages: {", ".join(present) or "none"}'
+                            f'{cut})')
     if not raw[tp.REFERENCE_JOINT]:
         raise AnalysisError(f'no {tp.REFERENCE_JOINT} messages: nothing to compare the encoder readings with')
     try:

@@ -55,6 +55,8 @@ def main(argv: list[str] | None = None) -> int:
             run = analysis.analyse(path, series=not args.no_figures)
         except errors as e:
             msg = getattr(e, 'strerror', None) or str(e) or type(e).__name__
+            if msg.startswith(f'{path}: '):  # the bag reader already names the file
+                msg = msg[len(f'{path}: '):]
             print(f'parasync-analyze: error: {path}: {msg}', file=sys.stderr)
             return 1
         except Exception as e:  # noqa: BLE001 - a corrupt file can fail deep inside the readers
