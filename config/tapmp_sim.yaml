@@ -15,6 +15,9 @@
       b_amplitude_deg: 5.0        # B = A sin(2π f_B t + φ_B)
       b_frequency: 0.4            # Hz
       b_phase_deg: 0.0
+    graph:                        # node graph only (ignored by the in-process runner)
+      recorder: true              # a recorder is part of the graph: publishers wait for it too
+      timeout: 30.0               # s of wall time without progress before a node gives up
 
 plant:
   ros__parameters:
@@ -58,6 +61,7 @@ controller:
 
 trajectory:
   ros__parameters:
+    L1: 0.09                      # m, the cabinet's nominal platform width for q_d = IK(x_d) (eq. 2)
     chunk_points: 500             # reference points per JointTrajectory message (0.05 s)
     lead_chunks: 4                # chunks kept ahead of /clock (the controller's rotary buffer)
 

@@ -16,17 +16,24 @@ stamp="$venv/.parasync-requirements.sha"
 want=$(cat "$root/requirements.txt" "$root/requirements-ros.txt" | sha256sum | cut -d' ' -f1)
 if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   echo "[setup] installing requirements into $venv"
-  "$venv/bin/python" -m pip install -q -r "$root/requirements.txt" -r "$root/requirements-ros.txt" 2>&1 \
-    | grep -v 'is ignored: it is neither a file nor a directory' || true
+  log=$(mktemp)
+  if ! "$venv/bin/python" -m pip install -q -r "$root/requirements.txt" -r "$root/requirements-ros.txt" >"$log" 2>&1; then
+    grep -v 'is ignored: it is neither a file nor a directory' "$log"; rm -f "$log"
+    echo "[setup] installing the requirements failed" >&2; exit 1
+  fi
+  rm -f "$log"
   "$venv/bin/python" -c "import numpy, yaml, mcap, mcap_ros2, rclpy" # fail loudly if the install did not take
   echo "$want" > "$stamp"
 fi
 pkgs=()
-for p in parasync_core parasync_plant parasync_control parasync_traj parasync_record; do
+for p in parasync_core parasync_ros parasync_plant parasync_control parasync_traj parasync_record; do
   [ -f "$root/src/$p/setup.py" ] && pkgs+=("$root/src/$p")
 done
 if [ ${#pkgs[@]} -gt 0 ]; then
   echo "[setup] installing ${#pkgs[@]} ParaSync packages"
-  "$venv/bin/python" -m pip install -q --no-deps --force-reinstall --no-build-isolation "${pkgs[@]}" 2>&1 \
-    | grep -v -E 'easy_install|setup.py install|SetuptoolsDeprecationWarning|^\s*!!|^\s*\*+|^$' || true
+  log=$(mktemp)
+  if ! "$venv/bin/python" -m pip install -q --no-deps --force-reinstall --no-build-isolation "${pkgs[@]}" >"$log" 2>&1; then
+    cat "$log"; rm -f "$log"; echo "[setup] installing the ParaSync packages failed" >&2; exit 1
+  fi
+  rm -f "$log"
 fi

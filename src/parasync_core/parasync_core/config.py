@@ -131,7 +131,9 @@ class Reader:
                 raise ConfigError(f'{self.flat.where(key)}: unknown parameter')
 
 
-SHARED_KEYS_IGNORED_BY_NODES = ('use_sim_time',)
+# Keys the numerics do not use: rclpy's use_sim_time and the graph.* keys only the nodes read (handshake,
+# progress); the in-process runner reads the same files and skips them.
+SHARED_KEYS_IGNORED_BY_NODES = ('use_sim_time', 'graph.')
 
 
 def servo_period(r: Reader) -> float:
@@ -210,6 +212,33 @@ def plant_from(flat: Flat) -> PlantSetup:
     return setup
 
 
+@dataclass(frozen=True)
+class ReferenceSetup:
+    """What the trajectory node streams (and the in-process runner tracks): the task path and the cabinet's
+    nominal geometry for the joint reference q_d = IK(x_d), with the streaming layout."""
+
+    trajectory: CircleSine
+    servo_period: float
+    duration: float
+    L1: float               # m, platform width the cabinet's inverse kinematics uses (eq. 2)
+    chunk_points: int       # reference points per message
+    lead_chunks: int        # chunks kept published ahead of the plant's clock
+
+    @property
+    def ticks(self) -> int:
+        return int(round(self.duration / self.servo_period))
+
+
+def reference_from(flat: Flat) -> ReferenceSetup:
+    r = Reader(flat, SHARED_KEYS_IGNORED_BY_NODES)
+    setup = ReferenceSetup(trajectory_from(r), servo_period(r), r.get('duration', 2.5), r.get('L1', 0.09),
+                           r.get('chunk_points', 500, int), r.get('lead_chunks', 4, int))
+    if setup.chunk_points < 1 or setup.lead_chunks < 1 or setup.L1 <= 0:
+        raise ConfigError(f'{flat.node}: chunk_points ≥ 1, lead_chunks ≥ 1 and L1 > 0 required')
+    r.check_unknown()
+    return setup
+
+
 LAWS = ('apd_dc', 'sc_dc', 'pd', 'spd', 'spd_tde', 'sc_tde')
 
 
@@ -280,6 +309,7 @@ class RunConfig:
 
     plant: PlantSetup
     controller: ControllerSetup
+    reference: ReferenceSetup
     sources: tuple[str, ...]
 
 
@@ -287,7 +317,12 @@ def load_run(paths: list[str | Path]) -> RunConfig:
     flats = load_param_files(paths)
     plant = plant_from(flats['plant'])
     ctrl = controller_from(flats['controller'])
-    if not np.isclose(ctrl.servo_period, plant.params.servo_period, rtol=0, atol=1e-15):
-        raise ConfigError(f"{flats['controller'].where('servo_period')}: {ctrl.servo_period} differs from the "
-                          f"plant's servo period {plant.params.servo_period}")
-    return RunConfig(plant, ctrl, tuple(str(p) for p in paths))
+    ref = reference_from(flats['trajectory'])
+    for node, ts in (('controller', ctrl.servo_period), ('trajectory', ref.servo_period)):
+        if ts != plant.params.servo_period:
+            raise ConfigError(f"{flats[node].where('servo_period')}: {ts} differs from the plant's servo period "
+                              f"{plant.params.servo_period}")
+    if ref.duration != plant.duration or ref.trajectory != plant.trajectory:
+        raise ConfigError(f"{flats['trajectory'].where('duration')}: the trajectory node's duration/trajectory "
+                          "differ from the plant's (set them once, in the shared /** section)")
+    return RunConfig(plant, ctrl, ref, tuple(str(p) for p in paths))

@@ -8,22 +8,18 @@ from __future__ import annotations
 import numpy as np
 
 from . import plant as pl
-from .config import RunConfig, build_controller, load_run
+from .config import ReferenceSetup, RunConfig, build_controller, load_run
 from .control.controller import Reference
 from .tapmp import kinematics as kin
 from .timeseries import TimeSeries
 
 
-def reference_arrays(cfg: RunConfig) -> dict[str, np.ndarray]:
-    """Task and joint references at every tick t_k = k Ts (the trajectory node streams the same numbers)."""
-    t = np.arange(cfg.plant.ticks) * cfg.plant.params.servo_period
-    return reference_at(cfg, t)
-
-
-def reference_at(cfg: RunConfig | object, t: np.ndarray) -> dict[str, np.ndarray]:
-    plant = cfg.plant if isinstance(cfg, RunConfig) else cfg
-    x, xd, xdd = plant.trajectory.sample(t)
-    q, qd, qdd = kin.joint_reference(x, xd, xdd, plant.params.body.L1)
+def reference_arrays(ref: ReferenceSetup) -> dict[str, np.ndarray]:
+    """Task and joint references at every tick t_k = k Ts, k = 0 … N − 1, computed in one call — the trajectory
+    node streams exactly these arrays, so graph and in-process runs track identical numbers."""
+    t = np.arange(ref.ticks) * ref.servo_period
+    x, xd, xdd = ref.trajectory.sample(t)
+    q, qd, qdd = kin.joint_reference(x, xd, xdd, ref.L1)
     return {'t': t, 'x': x, 'xd': xd, 'xdd': xdd, 'q': q, 'qd': qd, 'qdd': qdd}
 
 
@@ -36,7 +32,7 @@ def start_state(setup) -> pl.PlantState:
 def run(cfg: RunConfig) -> TimeSeries:
     """Simulate the whole configured duration and return every tick's data."""
     p = cfg.plant.params
-    ref = reference_arrays(cfg)
+    ref = reference_arrays(cfg.reference)
     ctrl = build_controller(cfg.controller)
     rng = np.random.default_rng(cfg.plant.seed)
     state = start_state(cfg.plant)

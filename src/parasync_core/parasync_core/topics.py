@@ -5,7 +5,7 @@ the bags and the report cannot drift apart.
 
 Stamps: tick k is at t_k = k · Ts, carried as integer nanoseconds k · round(Ts · 1e9) (never accumulated).
 
-/clock             rosgraph_msgs/msg/Clock        plant, once per tick, clock = t_k
+/clock             rosgraph_msgs/msg/Clock        plant, every graph.clock_every ticks (and tick N), clock = t_k
 /joint_states      sensor_msgs/msg/JointState     plant, ticks 0 … N: position = encoder reading [m or rad],
                                                   velocity = backward difference [m/s], effort = motor force
                                                   applied over [t_(k-1), t_k) [N] (zeros at k = 0)
@@ -50,11 +50,11 @@ class Qos:
 
 #: Deep reliable queues on the data path: the lock-step loop never has more than a few messages in flight
 #: between plant and controller, the depth is for the recorder, which must never lose one.
-DATA_QOS = Qos(depth=10000)
+DATA_QOS = Qos(depth=100)
 #: Events are latched so that a late-joining recorder still gets the run's start-up events.
 EVENTS_QOS = Qos(depth=1000, durability='transient_local')
 #: /clock as rosgraph's default: reliable, volatile.
-CLOCK_QOS = Qos(depth=10000)
+CLOCK_QOS = Qos(depth=100)
 
 QOS: dict[str, Qos] = {t: DATA_QOS for t in TYPES} | {CLOCK: CLOCK_QOS, EVENTS: EVENTS_QOS}
 

@@ -1,0 +1,87 @@
+"""The controller node: one of the synchronization laws (SC–DC, APD–DC, …) between encoders and amplifiers.
+
+Per /joint_states message for tick k it looks up the reference for tick k in its buffer (streamed ahead by the
+trajectory node), runs ``Controller.step`` of parasync_core — the very object the in-process runner uses — and
+publishes the command on /joint_commands stamped t_k. A tick whose reference has not arrived is held until it
+does (never acted on without one). It stops when the plant announces ``run_complete``.
+"""
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
+
+from parasync_core import topics
+from parasync_core.config import build_controller, controller_from
+from parasync_core.refbuffer import ReferenceBuffer
+from parasync_ros import graph, params
+from parasync_ros.stamps import tick_of, time_msg
+
+NAME = 'controller'
+NEEDS_TASK = ('apd_dc', 'sc_dc')   # laws with model-based dynamics compensation use x_d, ẋ_d, ẍ_d
+
+
+class ControllerNode(graph.GraphNode):
+    def __init__(self) -> None:
+        super().__init__(NAME)
+        flat = params.flat_from_node(self, sys.argv)
+        opts = graph.GraphOptions.read(flat)
+        self.with_recorder, self.timeout = opts.recorder, opts.timeout
+        self.setup = controller_from(flat)
+        self.controller = build_controller(self.setup)
+        self.tick_ns = topics.tick_ns(self.setup.servo_period)
+        self.need_task = self.setup.law in NEEDS_TASK
+        self.buffer = ReferenceBuffer()
+        self.measurements: dict[int, np.ndarray] = {}
+        self.next_tick = 0
+        self.names: list[str] = []
+        self.cmd_pub = self.publisher(JointState, topics.JOINT_COMMANDS)
+        self.subscribe(JointState, topics.JOINT_STATES, self.on_state)
+        for topic, space in ((topics.REFERENCE_JOINT, 'joint'), (topics.REFERENCE_TASK, 'task')):
+            self.subscribe(JointTrajectory, topic, lambda m, s=space: self.on_reference(m, s))
+
+    def on_reference(self, msg: JointTrajectory, space: str) -> None:
+        k0 = tick_of(msg.header.stamp, self.tick_ns)
+        pts = msg.points
+        self.buffer.add(space, k0, np.array([p.positions for p in pts]), np.array([p.velocities for p in pts]),
+                        np.array([p.accelerations for p in pts]))
+        self.answer_ready_ticks()
+
+    def on_state(self, msg: JointState) -> None:
+        self.names = list(msg.name)
+        self.measurements[tick_of(msg.header.stamp, self.tick_ns)] = np.asarray(msg.position, dtype=float)
+        self.answer_ready_ticks()
+
+    def answer_ready_ticks(self) -> None:
+        """Answer every buffered measurement, in tick order, whose reference is here."""
+        while self.next_tick in self.measurements:
+            k = self.next_tick
+            ref = self.buffer.get(k, self.need_task)
+            if ref is None:
+                return
+            u = self.controller.step(self.measurements.pop(k), ref, self.setup.servo_period)
+            msg = JointState(name=self.names, effort=u.tolist())
+            msg.header.stamp = time_msg(k * self.tick_ns)
+            self.cmd_pub.publish(msg)
+            self.count(topics.JOINT_COMMANDS)
+            self.next_tick = k + 1
+            self.buffer.release_before(k + 1)
+
+    def run(self) -> None:
+        self.wait_for_subscribers({topics.JOINT_COMMANDS: self.cmd_pub}, 1 + self.with_recorder)
+        self.spin_until(lambda: self.buffer.get(0, self.need_task) is not None, 'the reference for tick 0')
+        self.event('ready', law=self.setup.law)
+        self.event('controller_info', law=self.setup.law, servo_period=self.setup.servo_period,
+                   sources=params.params_files(sys.argv))
+        self.spin_until(lambda: self.seen('run_complete', 'plant'), 'the end of the run')
+        self.finish()
+
+
+def main() -> None:
+    graph.main(NAME, ControllerNode, lambda node: node.run())
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,22 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>parasync_plant</name>
+  <version>0.1.0</version>
+  <description>ParaSync plant node: the stand-in for the PMAC cabinet and the TAPMP (encoders on /joint_states, /clock).</description>
+  <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>parasync_core</exec_depend>
+  <exec_depend>parasync_ros</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,1 @@
+"""ParaSync plant node."""

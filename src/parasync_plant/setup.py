@@ -1,0 +1,24 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'parasync_plant'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config/laws', glob('config/laws/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='ParaSync engineers',
+    maintainer_email='parasync@example.com',
+    description='ParaSync plant node: the stand-in for the PMAC cabinet and the TAPMP (encoders on /joint_states, /clock).',
+    license='Apache-2.0',
+    entry_points={'console_scripts': ['plant_node = parasync_plant.plant_node:main']},
+)

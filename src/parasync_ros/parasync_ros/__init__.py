@@ -1,0 +1,1 @@
+"""rclpy glue shared by the ParaSync nodes (the numerics live in parasync_core)."""

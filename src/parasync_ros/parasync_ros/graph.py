@@ -1,0 +1,152 @@
+"""What every ParaSync node does around its numerics: events, the start-up handshake, a clean main().
+
+Start-up handshake (lock-step needs every peer matched before tick 0, or a message could be lost):
+each node waits until its publishers have their expected subscribers (``get_subscription_count``) and then
+announces ``{"event": "ready"}`` on /parasync/events (transient local). The plant starts tick 0 only after the
+``ready`` of every peer it is told to wait for. At the end every node announces what it published
+(``{"event": "published", "counts": …}``) — the recorder closes the bag when its counts equal those.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from std_msgs.msg import String
+
+from parasync_core import topics
+from parasync_core.config import ConfigError, Flat, Reader
+
+from . import params
+from .qos import profile
+
+
+@dataclass(frozen=True)
+class GraphOptions:
+    """The ``graph.*`` keys: how the nodes find each other (not part of the numerics).
+
+    graph.recorder        bool, a recorder is part of the graph (every publisher waits for it too)
+    graph.peers           string array, the nodes the plant waits for before tick 0
+    graph.progress_every  float [s of wall time] between progress lines of the plant
+    graph.timeout         float [s of wall time] a node waits for a peer's message before giving up
+    graph.clock_every     int, the plant publishes /clock every this many ticks (and at the last one).
+                          Lock-step logic never reads a clock — ticks come from message stamps — so /clock only
+                          drives the nodes' ROS time (logging, timers); every /clock message wakes every
+                          use_sim_time node, which costs ticks/s (README, "Speed").
+    """
+
+    recorder: bool = True
+    peers: tuple[str, ...] = ('controller', 'trajectory')
+    progress_every: float = 2.0
+    timeout: float = 30.0
+    clock_every: int = 10
+
+    @classmethod
+    def read(cls, flat: Flat) -> 'GraphOptions':
+        r, d = Reader(flat), cls()
+        peers = flat.values.get('graph.peers', list(d.peers))
+        if not isinstance(peers, (list, tuple)) or not all(isinstance(p, str) for p in peers):
+            raise ConfigError(f"{flat.where('graph.peers')}: expected a list of node names, got {peers!r}")
+        opts = cls(r.get('graph.recorder', d.recorder, bool), tuple(peers),
+                   r.get('graph.progress_every', d.progress_every), r.get('graph.timeout', d.timeout),
+                   r.get('graph.clock_every', d.clock_every, int))
+        if opts.clock_every < 1 or opts.timeout <= 0:
+            raise ConfigError(f'{flat.node}: graph.clock_every ≥ 1 and graph.timeout > 0 required')
+        unknown = [k for k in flat.values if k.startswith('graph.') and k not in r.used | {'graph.peers'}]
+        if unknown:
+            raise ConfigError(f'{flat.where(unknown[0])}: unknown parameter')
+        return opts
+
+
+class GraphNode(Node):
+    """A node with the graph's event channel and a private executor for explicit waiting loops."""
+
+    def __init__(self, name: str):
+        super().__init__(name, automatically_declare_parameters_from_overrides=True)
+        self.events_pub = self.publisher(String, topics.EVENTS)
+        self.activity = 0
+        self.subscribe(String, topics.EVENTS, self._on_event)
+        self.executor_ = SingleThreadedExecutor(context=self.context)
+        self.executor_.add_node(self)
+        self.peer_events: list[dict] = []
+        self.published: dict[str, int] = {}
+        self.timeout = GraphOptions.timeout
+
+    def subscribe(self, msg_type, topic: str, callback: Callable) -> None:
+        """Subscribe with the graph's QoS for ``topic``; every message counts as activity (see spin_until)."""
+        def counted(msg):
+            self.activity += 1
+            callback(msg)
+        self.create_subscription(msg_type, topic, counted, profile(topic))
+
+    def publisher(self, msg_type, topic: str):
+        """A publisher with the graph's QoS for ``topic``."""
+        return self.create_publisher(msg_type, topic, profile(topic))
+
+    def event(self, kind: str, **fields) -> None:
+        self.events_pub.publish(String(data=json.dumps({'event': kind, 'node': self.get_name(), **fields})))
+
+    def _on_event(self, msg: String) -> None:
+        try:
+            self.peer_events.append(json.loads(msg.data))
+        except json.JSONDecodeError:
+            self.get_logger().warning(f'ignoring a malformed event: {msg.data[:80]!r}')
+
+    def seen(self, kind: str, node: str | None = None) -> bool:
+        return any(e.get('event') == kind and (node is None or e.get('node') == node) for e in self.peer_events)
+
+    def count(self, topic: str) -> None:
+        self.published[topic] = self.published.get(topic, 0) + 1
+
+    def spin_until(self, done: Callable[[], bool], what: str, timeout: float | None = None) -> None:
+        """Process callbacks until ``done()``. ``timeout`` seconds of wall time with no message received is a
+        hard error naming what was awaited (a dead peer must not hang the graph)."""
+        timeout = self.timeout if timeout is None else timeout
+        seen, deadline = self.activity, time.monotonic() + timeout
+        while not done():
+            if self.activity != seen:
+                seen, deadline = self.activity, time.monotonic() + timeout
+            elif time.monotonic() > deadline:
+                raise TimeoutError(f'{self.get_name()}: nothing received for {timeout:.0f} s while waiting for {what}')
+            self.executor_.spin_once(timeout_sec=0.05)
+
+    def wait_for_subscribers(self, publishers: dict, expected: int, timeout: float | None = None) -> None:
+        """Block until every publisher in ``publishers`` (topic → publisher) has ``expected`` subscribers."""
+        for topic, pub in publishers.items():
+            self.spin_until(lambda: pub.get_subscription_count() >= expected,
+                            f'{expected} subscriber(s) on {topic}', timeout)
+
+    def finish(self) -> None:
+        """Announce the published counts and make sure every reliable message has been acknowledged."""
+        self.event('published', counts=self.published)
+        for pub in self.publishers:
+            pub.wait_for_all_acked(rclpy.duration.Duration(seconds=5.0))
+
+
+def main(node_name: str, build: Callable[[], GraphNode], run: Callable[[GraphNode], None]) -> None:
+    """Jazzy-style main (ros2/demos talker.py): init, run, clean shutdown; config errors exit 2."""
+    params.preflight(sys.argv, node_name)
+    rclpy.init(args=sys.argv)
+    node = None
+    code = 0
+    try:
+        node = build()
+        run(node)
+    except ConfigError as exc:
+        code = 2
+        print(f'[{node_name}] configuration error: {exc}', file=sys.stderr, flush=True)
+    except TimeoutError as exc:
+        code = 3
+        print(f'[{node_name}] {exc}', file=sys.stderr, flush=True)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = 130
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    raise SystemExit(code)

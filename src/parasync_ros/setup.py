@@ -1,0 +1,20 @@
+from setuptools import find_packages, setup
+
+package_name = 'parasync_ros'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='ParaSync engineers',
+    maintainer_email='parasync@example.com',
+    description='rclpy glue shared by the ParaSync nodes: parameters from ROS 2 parameter files, QoS, stamps, events, start-up handshake.',
+    license='Apache-2.0',
+    entry_points={'console_scripts': []},
+)

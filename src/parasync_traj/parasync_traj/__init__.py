@@ -1,0 +1,1 @@
+"""ParaSync trajectory node."""

@@ -1,0 +1,85 @@
+"""The trajectory node: streams the reference ahead of time, like a host feeding PMAC's rotary buffer.
+
+It computes the whole reference once (``parasync_core.runner.reference_arrays``, the in-process runner's own
+function) and publishes it in chunks of ``chunk_points`` points on /reference/joint (q1 … qn) and
+/reference/task (X, Z, B) as trajectory_msgs/JointTrajectory: header.stamp = time of the chunk's first point,
+point j at time_from_start = j Ts. It keeps ``lead_chunks`` chunks ahead of the plant's /clock.
+"""
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from rosgraph_msgs.msg import Clock
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from parasync_core import topics
+from parasync_core.config import reference_from
+from parasync_core.runner import reference_arrays
+from parasync_ros import graph, params
+from parasync_ros.stamps import duration_msg, tick_of, time_msg
+
+NAME = 'trajectory'
+
+
+def chunk_message(names: list[str], k0: int, tick_ns: int, pos: np.ndarray, vel: np.ndarray,
+                  acc: np.ndarray) -> JointTrajectory:
+    """One chunk of reference points starting at tick ``k0``."""
+    msg = JointTrajectory(joint_names=names)
+    msg.header.stamp = time_msg(k0 * tick_ns)
+    msg.points = [JointTrajectoryPoint(positions=p.tolist(), velocities=v.tolist(), accelerations=a.tolist(),
+                                       time_from_start=duration_msg(j * tick_ns))
+                  for j, (p, v, a) in enumerate(zip(pos, vel, acc))]
+    return msg
+
+
+class TrajectoryNode(graph.GraphNode):
+    def __init__(self) -> None:
+        super().__init__(NAME)
+        flat = params.flat_from_node(self, sys.argv)
+        opts = graph.GraphOptions.read(flat)
+        self.with_recorder, self.timeout = opts.recorder, opts.timeout
+        self.setup = reference_from(flat)
+        self.tick_ns = topics.tick_ns(self.setup.servo_period)
+        self.ref = reference_arrays(self.setup)
+        self.next_chunk = 0
+        self.n_chunks = -(-self.setup.ticks // self.setup.chunk_points)
+        self.clock_tick = -1
+        self.pubs = {topics.REFERENCE_JOINT: self.publisher(JointTrajectory, topics.REFERENCE_JOINT),
+                     topics.REFERENCE_TASK: self.publisher(JointTrajectory, topics.REFERENCE_TASK)}
+        self.subscribe(Clock, topics.CLOCK, self.on_clock)
+
+    def on_clock(self, msg: Clock) -> None:
+        self.clock_tick = tick_of(msg.clock, self.tick_ns)
+        self.stream()
+
+    def stream(self) -> None:
+        """Publish chunks until ``lead_chunks`` of them lie ahead of the current clock tick."""
+        n = self.setup.chunk_points
+        current = max(self.clock_tick, 0) // n
+        while self.next_chunk < self.n_chunks and self.next_chunk < current + self.setup.lead_chunks:
+            k0 = self.next_chunk * n
+            sl = slice(k0, min(k0 + n, self.setup.ticks))
+            r = self.ref
+            self.pubs[topics.REFERENCE_JOINT].publish(chunk_message(
+                topics.joint_names(r['q'].shape[1]), k0, self.tick_ns, r['q'][sl], r['qd'][sl], r['qdd'][sl]))
+            self.pubs[topics.REFERENCE_TASK].publish(chunk_message(
+                list(topics.TASK_AXES), k0, self.tick_ns, r['x'][sl], r['xd'][sl], r['xdd'][sl]))
+            self.count(topics.REFERENCE_JOINT)
+            self.count(topics.REFERENCE_TASK)
+            self.next_chunk += 1
+
+    def run(self) -> None:
+        self.wait_for_subscribers(self.pubs, 1 + self.with_recorder)
+        self.stream()
+        self.event('ready', chunks=self.n_chunks, chunk_points=self.setup.chunk_points)
+        self.spin_until(lambda: self.seen('run_complete', 'plant'), 'the end of the run')
+        self.finish()
+
+
+def main() -> None:
+    graph.main(NAME, TrajectoryNode, lambda node: node.run())
+
+
+if __name__ == '__main__':
+    main()
