@@ -1,0 +1,25 @@
+# Sourced by every ParaSync script: the network rule and a DDS domain of this run's own.
+# DDS discovery never leaves this machine, and a run claims a domain id no other ParaSync run on this machine
+# holds (an atomic mkdir under /tmp), so parallel experiments cannot cross-talk. Released on exit by the caller.
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+unset ROS_STATIC_PEERS
+parasync_claim_domain() {
+  local id
+  if [ -n "${PARASYNC_DOMAIN_ID:-}" ]; then export ROS_DOMAIN_ID=$PARASYNC_DOMAIN_ID; return; fi
+  for _ in $(seq 200); do
+    id=$(( 1 + RANDOM % 100 ))
+    if mkdir "/tmp/parasync-domain-$id" 2>/dev/null; then
+      echo $$ > "/tmp/parasync-domain-$id/pid"
+      export ROS_DOMAIN_ID=$id PARASYNC_DOMAIN_LOCK=/tmp/parasync-domain-$id
+      return
+    fi
+    # a stale claim (its process is gone) is taken over
+    if ! kill -0 "$(cat "/tmp/parasync-domain-$id/pid" 2>/dev/null || echo 0)" 2>/dev/null; then
+      echo $$ > "/tmp/parasync-domain-$id/pid"
+      export ROS_DOMAIN_ID=$id PARASYNC_DOMAIN_LOCK=/tmp/parasync-domain-$id
+      return
+    fi
+  done
+  echo "no free ROS_DOMAIN_ID found" >&2; return 1
+}
+parasync_release_domain() { [ -n "${PARASYNC_DOMAIN_LOCK:-}" ] && rm -rf "$PARASYNC_DOMAIN_LOCK"; true; }

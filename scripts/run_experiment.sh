@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Run one ParaSync experiment through the ROS 2 node graph and record it to MCAP.
+#
+#   scripts/run_experiment.sh [--bag PATH.mcap] [--no-analysis] CONFIG.yaml [CONFIG.yaml ...]
+#
+# Every node gets the same parameter files (later ones override earlier ones). Nodes are started with
+# `ros2 run <pkg> <exe> --ros-args --params-file …` where a ros2 CLI exists, else with the console scripts of
+# the project venv. The recorder starts first, the plant last (it waits for every peer's `ready`). When the
+# plant finishes, the others stop by themselves; if any node dies, the rest are stopped, the partial bag is
+# kept, and the script exits non-zero naming the node. Ctrl-C stops every node cleanly (the bag is closed).
+set -uo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+venv=${PARASYNC_VENV:-$root/.venv}
+. "$root/scripts/ros_env.sh"
+
+bag="" analysis=1 configs=()
+while [ $# -gt 0 ]; do
+  case $1 in
+    --bag) bag=$2; shift 2 ;;
+    --no-analysis) analysis=0; shift ;;
+    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
+    *) configs+=("$(realpath "$1")"); shift ;;
+  esac
+done
+[ ${#configs[@]} -gt 0 ] || { echo "usage: $0 [--bag PATH.mcap] [--no-analysis] CONFIG.yaml ..." >&2; exit 2; }
+[ -n "$bag" ] || bag="$root/bags/$(date +%Y%m%d-%H%M%S)/run.mcap"
+mkdir -p "$(dirname "$bag")"
+bag=$(realpath "$bag")
+rundir=$(dirname "$bag"); name=$(basename "$bag" .mcap)
+
+# 1. Validate every configuration before starting any node (the in-process loader is the same validator).
+"$venv/bin/parasync-sim" --check "${configs[@]}" || { echo "[run] configuration refused, nothing started" >&2; exit 2; }
+
+parasync_claim_domain || exit 1
+trap parasync_release_domain EXIT
+params=(); for c in "${configs[@]}"; do params+=(--params-file "$c"); done
+rec_params="$rundir/$name.recorder.yaml"
+printf 'recorder:\n  ros__parameters:\n    output: %s\n' "$bag" > "$rec_params"
+
+start() { # start PKG EXE LOG [extra ros args...]
+  local pkg=$1 exe=$2 log=$3; shift 3
+  if command -v ros2 >/dev/null 2>&1 && ros2 pkg prefix "$pkg" >/dev/null 2>&1; then
+    ros2 run "$pkg" "$exe" --ros-args "${params[@]}" "$@" >"$log" 2>&1 &
+  else
+    "$venv/bin/$exe" --ros-args "${params[@]}" "$@" >"$log" 2>&1 &
+  fi
+  pids[$exe]=$!
+}
+declare -A pids
+logs="$rundir/$name.logs"; mkdir -p "$logs"
+echo "[run] domain $ROS_DOMAIN_ID, bag $bag"
+start parasync_record recorder_node "$logs/recorder.log" --params-file "$rec_params"
+start parasync_traj trajectory_node "$logs/trajectory.log"
+start parasync_control controller_node "$logs/controller.log"
+start parasync_plant plant_node "$logs/plant.log"
+
+stop_all() { for n in "${!pids[@]}"; do kill -INT "${pids[$n]}" 2>/dev/null; done; }
+interrupted=0
+trap 'interrupted=1; echo "[run] interrupted: stopping every node (the bag is kept)"; stop_all' INT TERM
+
+# 2. Supervise: show the plant's progress; the first node to die with an error stops the run.
+tail -n +1 -F "$logs/plant.log" 2>/dev/null | grep --line-buffered -E 'tick|complete|error' &
+tailer=$!
+status=0 failed=""
+while [ ${#pids[@]} -gt 0 ]; do
+  for n in "${!pids[@]}"; do
+    if ! kill -0 "${pids[$n]}" 2>/dev/null; then
+      wait "${pids[$n]}"; rc=$?
+      unset "pids[$n]"
+      if [ $rc -ne 0 ] && [ $interrupted -eq 0 ] && [ -z "$failed" ]; then
+        failed=$n status=$rc
+        echo "[run] $n exited with status $rc — stopping the other nodes; last lines of its log:" >&2
+        tail -n 5 "$logs/${n%_node}.log" >&2
+        stop_all
+      fi
+    fi
+  done
+  sleep 0.2
+done
+kill $tailer 2>/dev/null; wait $tailer 2>/dev/null
+[ $interrupted -eq 1 ] && status=130
+echo "[run] bag: $bag"
+if [ $status -ne 0 ]; then
+  [ -n "$failed" ] && echo "[run] FAILED: $failed died (status $status); partial bag kept, logs in $logs" >&2
+  exit $status
+fi
+if [ $analysis -eq 1 ]; then
+  "$venv/bin/parasync-analyze" "$bag" -o "$rundir/$name.report" || exit $?
+fi
