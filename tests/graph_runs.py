@@ -1,0 +1,51 @@
+"""Helpers for tests that run the real node graph (separate processes over Fast DDS on localhost)."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+from conftest import CONFIG, ROOT
+
+SCRIPT = ROOT / 'scripts' / 'run_experiment.sh'
+
+
+def short_config(tmp: Path, duration: float, **shared) -> Path:
+    """A /** overlay shortening the run (and any other shared keys)."""
+    lines = ['/**:', '  ros__parameters:', f'    duration: {duration}']
+    lines += [f'    {k}: {v}' for k, v in shared.items()]
+    path = tmp / f'short_{duration}.yaml'
+    path.write_text('\n'.join(lines) + '\n')
+    return path
+
+
+def configs(law: str, *overlays: Path) -> list[str]:
+    return [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / f'{law}.yaml'), *map(str, overlays)]
+
+
+def start(bag: Path, cfgs: list[str], *extra: str) -> subprocess.Popen:
+    """Start run_experiment.sh in its own process group (so a test can Ctrl-C it like a terminal would)."""
+    return subprocess.Popen(['bash', str(SCRIPT), '--bag', str(bag), *extra, *cfgs], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True, env=os.environ.copy())
+
+
+def run(bag: Path, cfgs: list[str], *extra: str, timeout: float = 180) -> subprocess.CompletedProcess:
+    p = start(bag, cfgs, *extra)
+    out, _ = p.communicate(timeout=timeout)
+    return subprocess.CompletedProcess(p.args, p.returncode, out)
+
+
+def wait_for_progress(log: Path, min_lines: int = 1, timeout: float = 60) -> None:
+    """Block until the plant has logged progress (the lock-step loop is running)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if log.exists() and log.read_text().count('tick ') >= min_lines:
+            return
+        time.sleep(0.1)
+    raise TimeoutError(f'no progress in {log}')
+
+
+def ctrl_c(p: subprocess.Popen) -> None:
+    os.killpg(p.pid, signal.SIGINT)

@@ -1,0 +1,111 @@
+"""The real multi-process node graph over DDS (localhost only) against the in-process core."""
+import importlib
+import json
+import signal
+import subprocess
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+from parasync_core import metrics, runner, topics
+from parasync_record import analysis, bag_reader
+
+import graph_runs as gr
+
+FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command')
+
+
+@pytest.fixture(scope='module', params=['apd_dc', 'sc_dc'])
+def graph_run(request, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp(request.param)
+    cfgs = gr.configs(request.param, gr.short_config(tmp, 0.15))
+    bag = tmp / f'{request.param}.mcap'
+    done = gr.run(bag, cfgs)
+    assert done.returncode == 0, done.stdout
+    return bag, cfgs, done.stdout
+
+
+def test_graph_time_series_equal_the_in_process_runner_bit_for_bit(graph_run):
+    bag, cfgs, _ = graph_run
+    g, r = analysis.load_run(bag), runner.run_files(cfgs)
+    assert len(g.t) == len(r.t) == 1500
+    for f in FIELDS:
+        np.testing.assert_array_equal(getattr(g, f), getattr(r, f), err_msg=f)
+    np.testing.assert_array_equal(g.applied, r.applied)   # the graph's final tick N carries applied[N − 1]
+
+
+def test_recorded_counts_equal_the_published_counts(graph_run):
+    bag, _, _ = graph_run
+    counts = bag_reader.topic_counts(bag)
+    published: dict[str, int] = {}
+    for _, _, _, msg in bag_reader.read_messages(bag, topics=[topics.EVENTS]):
+        ev = json.loads(msg.data)
+        if ev['event'] == 'published':
+            for topic, n in ev['counts'].items():
+                published[topic] = published.get(topic, 0) + n
+    assert {t: counts[t] for t in published} == published
+    assert counts[topics.JOINT_STATES] == 1501 and counts[topics.JOINT_COMMANDS] == 1500
+    assert counts[topics.CLOCK] == 151                      # every graph.clock_every = 10 ticks, plus tick N
+    assert not bag_reader.inspect(bag).truncated
+
+
+def test_bag_decodes_with_mcap_ros2_and_with_rclpy_serialization(graph_run):
+    from rclpy.serialization import deserialize_message
+
+    def get_message(name):  # 'sensor_msgs/msg/JointState' → the generated Python class
+        pkg, _, cls = name.split('/')
+        return getattr(importlib.import_module(f'{pkg}.msg'), cls)
+    bag, _, _ = graph_run
+    n = 0
+    with open(bag, 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        assert reader.get_header().profile == 'ros2'
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            assert schema.encoding == 'ros2msg' and channel.message_encoding == 'cdr'
+            assert 'offered_qos_profiles' in channel.metadata
+            ros = deserialize_message(message.data, get_message(schema.name))
+            if channel.topic == topics.JOINT_STATES:
+                assert list(ros.position) == list(decoded.position)
+                assert message.log_time == ros.header.stamp.sec * 10 ** 9 + ros.header.stamp.nanosec
+            n += 1
+    assert n == sum(bag_reader.topic_counts(bag).values())
+
+
+def test_analysis_of_the_bag_equals_core_metrics_of_the_same_arrays(graph_run):
+    bag, cfgs, out = graph_run
+    r = runner.run_files(cfgs)
+    expected = metrics.summary(metrics.error_series(r.t, r.q_ref, r.q_meas, r.x_ref, r.meta['L1']))
+    got = analysis.analyse(bag)
+    for group, stats in expected.items():
+        for stat, values in stats.items():
+            np.testing.assert_allclose(got[group][stat], values, rtol=1e-12, atol=0)
+    assert 'Table 1' in out and 'report.md' in out
+
+
+def test_ctrl_c_leaves_a_readable_closed_bag(tmp_path):
+    bag = tmp_path / 'interrupted.mcap'
+    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 2.0, **{'graph.progress_every': 0.2})),
+                 '--no-analysis')
+    gr.wait_for_progress(tmp_path / 'interrupted.logs' / 'plant.log')
+    gr.ctrl_c(p)
+    out, _ = p.communicate(timeout=60)
+    assert p.returncode == 130, out
+    info = bag_reader.inspect(bag)
+    assert not info.truncated
+    assert 0 < info.counts[topics.JOINT_STATES] < 20001
+    ts = analysis.load_run(bag)
+    assert 0 < len(ts.t) < 20000
+
+
+def test_a_dead_controller_stops_the_run_and_is_named(tmp_path):
+    bag = tmp_path / 'dead.mcap'
+    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 2.0, **{'graph.progress_every': 0.2})),
+                 '--no-analysis')
+    gr.wait_for_progress(tmp_path / 'dead.logs' / 'plant.log')
+    subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', 'controller_node'], check=True)
+    out, _ = p.communicate(timeout=60)
+    assert p.returncode != 0
+    assert 'controller_node died' in out
+    assert bag_reader.topic_counts(bag)[topics.JOINT_STATES] > 0   # the partial bag is kept and readable
