@@ -342,3 +342,12 @@ def test_in_process_runs_through_bags(tmp_path):
     (red,) = summary['reductions_percent']
     np.testing.assert_allclose(red['tracking']['mae'], metrics.reduction_percent(
         np.array(res['apd_dc']['tracking']['mae']), np.array(res['sc_dc']['tracking']['mae'])), rtol=1e-12)
+
+
+def test_plot_envelope_keeps_every_sample_and_the_extremes():
+    from parasync_record.report import MAX_PLOT_POINTS, _envelope
+    t = np.arange(25000) * 1e-4                     # the default run: not a multiple of the bin count
+    y = np.sin(7 * t) + (t == t[-1]) * 5.0          # a peak on the very last sample
+    tt, yy = _envelope(t, y)
+    assert len(tt) <= MAX_PLOT_POINTS and tt[-1] > 2.49
+    assert yy.max() == y.max() and yy.min() == y.min()

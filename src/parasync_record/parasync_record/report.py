@@ -160,11 +160,10 @@ def _envelope(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     N = len(t)
     if N <= MAX_PLOT_POINTS:
         return t, y
-    bins = MAX_PLOT_POINTS // 2
-    size = N // bins
-    m = bins * size
-    yb = y[:m].reshape(bins, size)
-    tb = t[:m].reshape(bins, size)[:, 0]
+    size = -(-N // (MAX_PLOT_POINTS // 2))          # ceil: every sample lands in a bin, none is dropped
+    bins = -(-N // size)
+    yb = np.pad(y, (0, bins * size - N), mode='edge').reshape(bins, size)
+    tb = t[::size]
     return np.repeat(tb, 2), np.stack([yb.min(axis=1), yb.max(axis=1)], axis=1).ravel()
 
 
