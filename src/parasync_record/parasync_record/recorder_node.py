@@ -1,0 +1,388 @@
+"""The recorder node: every graph topic, serialized bytes as received, into one rosbag2-compatible MCAP bag.
+
+Parameters: ``output`` (.mcap path, required; parent directories are created), ``topics`` (default: all of
+:data:`parasync_core.topics.TYPES`), ``stop_on_complete`` (true), ``expect_nodes`` (plant, controller,
+trajectory), ``timeout`` (30 s of wall time without any message → close and exit), ``chunk_size`` (bytes),
+``queue_depth`` (10000: reader history per topic, whatever the topic's own depth), ``batch_ms`` (2 ms pause
+after each batch of takes, so it wakes a few hundred times per second instead of once per message).
+
+Log time = publish time = the simulated stamp in the message (clock / header.stamp, read from the CDR bytes
+without deserializing); /parasync/events (no header) gets the latest /clock stamp (before any /clock: the
+latest header stamp, else 0).
+
+Stop protocol: each node ends by publishing ``{"event": "published", "node": …, "counts": {topic: n}}`` on
+/parasync/events. Start-up: the recorder publishes ``recorder_ready`` once its subscriptions exist, and
+``{"event": "recorder_matched", "node": "recorder", "publishers": {topic: n}}`` whenever the number of
+publishers its subscriptions have matched changes: a publisher waits for its topics to be counted there
+before its first message (get_subscription_count() alone is one-sided: early samples can still be lost).
+With ``stop_on_complete``, once every node in ``expect_nodes`` has done so and the bag
+holds at least the announced counts, the recorder closes the bag and exits 0. SIGINT / SIGTERM close the bag
+cleanly (summary, footer, metadata) and exit 0; the timeout closes it too and exits 3 (run incomplete).
+The ``parasync`` metadata record holds the counts, the announced counts and whether the run completed.
+
+Loop: one rcl wait set built once, serialized takes straight from the subscription handles (no executor,
+no deserialization); see /work/shared/notes/rclpy-lockstep-facts.md. Falls back to an executor if rclpy's
+internal handle API is missing.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import signal
+import struct
+import sys
+import time
+from contextlib import ExitStack
+from typing import Any, Callable
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import String
+
+from parasync_core import topics as tp
+
+from .bag_writer import DEFAULT_CHUNK_SIZE, BagWriter
+from .cdr_stamp import STAMPED_TYPES, stamp_ns
+from .qos import offered_qos_profiles_yaml, to_rclpy
+
+EXIT_OK = 0
+EXIT_TIMEOUT = 3
+EXIT_ERROR = 1
+#: Longest a wait blocks, so signals and the timeout are seen promptly (the loop never waits when busy).
+WAIT_NS = 100_000_000
+#: Reader history per topic (see Recorder._reader_qos): ≥ 3 s of the graph's ~3,000 messages/s per topic.
+DEFAULT_QUEUE_DEPTH = 10000
+#: How often the matched publishers are checked (see Recorder.announce_matched).
+MATCH_CHECK_S = 0.05
+_NAME = 'recorder'
+#: Names of the signals received (SIGINT / SIGTERM handlers only record them; the loop sees them ≤ 0.1 s later).
+_SIGNALLED: list[str] = []
+
+
+def _on_signal(signum: int, _frame: Any) -> None:
+    _SIGNALLED.append(signal.Signals(signum).name)
+
+
+def message_class(msgtype: str) -> type:
+    """The rclpy message class of ``pkg/msg/Type``."""
+    pkg, ns, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{ns}'), name)
+
+
+def cdr_string(data: bytes) -> str:
+    """The first field of a CDR message as a string (std_msgs/String.data), little or big endian."""
+    (n,) = struct.unpack_from('<I' if data[1] & 1 else '>I', data, 4)
+    return bytes(data[8:8 + n]).rstrip(b'\0').decode('utf-8', errors='replace')
+
+
+class _Takers:
+    """Serialized takes for a set of subscriptions: a reusable rcl wait set and handle-level take_message
+    (internal rclpy API, hence this wrapper); else an executor whose callbacks queue the bytes."""
+
+    def __init__(self, node: Node, subs: list[tuple[str, Any, type]]):
+        self._node = node
+        self._subs = subs
+        self._stack = ExitStack()
+        try:
+            from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+            self._ws = _rclpy.WaitSet(len(subs), 0, 0, 0, 0, 0, node.context.handle)
+            for _, sub, _ in subs:
+                self._stack.enter_context(sub.handle)
+            self._stack.enter_context(node.context.handle)
+            self._handles = [(topic, sub.handle.take_message, cls) for topic, sub, cls in subs]
+            self.mode = 'waitset'
+        except (ImportError, AttributeError, TypeError):  # pragma: no cover - other rclpy versions
+            self._ws = None
+            self._executor = SingleThreadedExecutor(context=node.context)
+            self._executor.add_node(node)
+            self.mode = 'executor'
+
+    def wait(self, timeout_ns: int) -> None:
+        """Block until some subscription has data or ``timeout_ns`` passed."""
+        if self._ws is None:
+            self._executor.spin_once(timeout_sec=timeout_ns * 1e-9)
+            return
+        ws = self._ws
+        ws.clear_entities()
+        for _, sub, _ in self._subs:
+            ws.add_subscription(sub.handle)
+        ws.wait(timeout_ns)
+
+    def drain(self, sink: Callable[[str, bytes], None], queued: list[tuple[str, bytes]] | None = None) -> int:
+        """Take everything available from every subscription into ``sink(topic, data)``; returns how many."""
+        n = 0
+        if self._ws is None:
+            items = list(queued or [])
+            if queued:
+                queued.clear()
+            for topic, data in items:
+                sink(topic, data)
+            return len(items)
+        for topic, take, cls in self._handles:
+            while True:
+                got = take(cls, True)
+                if got is None:
+                    break
+                sink(topic, got[0])
+                n += 1
+        return n
+
+    def close(self) -> None:
+        self._stack.close()
+
+
+class Recorder(Node):
+    """Subscribes to the graph's topics and writes them to a BagWriter; see the module docstring."""
+
+    def __init__(self, **kwargs):
+        super().__init__(_NAME, **kwargs)
+        self._declare()
+        output = self.get_parameter('output').value
+        if not output:
+            raise ValueError('parameter "output" (path of the .mcap bag) is required')
+        self.output = str(output)
+        self.topics = [t for t in self.get_parameter('topics').value if t]
+        unknown = [t for t in self.topics if t not in tp.TYPES]
+        if unknown:
+            raise ValueError(f'unknown topics {unknown}; known: {list(tp.TYPES)}')
+        self.stop_on_complete = bool(self.get_parameter('stop_on_complete').value)
+        self.expect_nodes = [n for n in self.get_parameter('expect_nodes').value if n]
+        self.timeout = float(self.get_parameter('timeout').value)
+        chunk_size = int(self.get_parameter('chunk_size').value)
+        self.queue_depth = int(self.get_parameter('queue_depth').value)
+        self.batch_s = max(0.0, float(self.get_parameter('batch_ms').value) * 1e-3)
+
+        self.bag = BagWriter(self.output, chunk_size=chunk_size)
+        try:
+            self._setup()
+        except BaseException:
+            self.bag.close(extra_metadata={'node': _NAME, 'completed': 'false', 'stop_reason': 'setup failed'})
+            raise
+
+    def _setup(self) -> None:
+        for topic in self.topics:
+            self.bag.add_topic(topic, tp.TYPES[topic], offered_qos_profiles_yaml(tp.QOS[topic]))
+        self.published: dict[str, dict[str, int]] = {}
+        self.events_seen = 0
+        self.clock_ns: int | None = None
+        self.header_ns = 0
+        self.completed = False
+        self.stop_reason = ''
+        self.last_message = time.monotonic()
+        self.first_message: float | None = None
+        self._stamped = {t: tp.TYPES[t] in STAMPED_TYPES for t in self.topics}
+        self._queued: list[tuple[str, bytes]] = []
+
+        subs = []
+        for topic in self.topics:
+            cls = message_class(tp.TYPES[topic])
+            sub = self.create_subscription(cls, topic, self._queue_cb(topic), self._reader_qos(topic), raw=True)
+            subs.append((topic, sub, cls))
+        self.subs = {topic: sub for topic, sub, _ in subs}
+        self.matched: dict[str, int] = {}
+        self._matched_at = 0.0
+        self.takers = _Takers(self, subs)
+        self.events_pub = self.create_publisher(String, tp.EVENTS, to_rclpy(tp.EVENTS_QOS))
+        self.get_logger().info(f'recording {len(self.topics)} topics to {self.output} ({self.takers.mode})')
+        self.publish_event({'event': 'recorder_ready', 'node': _NAME, 'output': self.output,
+                            'topics': self.topics})
+
+    def _declare(self) -> None:
+        def d(text: str, **kw) -> ParameterDescriptor:
+            return ParameterDescriptor(description=text, **kw)
+
+        self.declare_parameter('output', '', d('path of the .mcap bag to write (required)',
+                                               type=ParameterType.PARAMETER_STRING, read_only=True))
+        self.declare_parameter('topics', list(tp.TYPES), d('topics to record', read_only=True,
+                                                           type=ParameterType.PARAMETER_STRING_ARRAY))
+        self.declare_parameter('stop_on_complete', True, d(
+            'close and exit once every expected node announced its counts and they are all recorded',
+            type=ParameterType.PARAMETER_BOOL))
+        self.declare_parameter('expect_nodes', ['plant', 'controller', 'trajectory'], d(
+            'nodes whose "published" event ends the run', type=ParameterType.PARAMETER_STRING_ARRAY))
+        self.declare_parameter('timeout', 30.0, d(
+            'seconds of wall time without any message after which the recorder closes the bag and exits',
+            dynamic_typing=True))
+        self.declare_parameter('chunk_size', DEFAULT_CHUNK_SIZE, d(
+            'MCAP chunk size in bytes (a killed recorder loses at most the open chunk)',
+            type=ParameterType.PARAMETER_INTEGER, read_only=True))
+        self.declare_parameter('queue_depth', DEFAULT_QUEUE_DEPTH, d(
+            'history depth of each subscription (at least the topic\'s own): unread messages the recorder can '
+            'fall behind by before DDS drops the oldest', type=ParameterType.PARAMETER_INTEGER, read_only=True))
+        self.declare_parameter('batch_ms', 2.0, d(
+            'after taking messages, sleep this long before the next take, so the recorder wakes up a few '
+            'hundred times per second instead of once per message (0: take as soon as data arrive)',
+            dynamic_typing=True))
+
+    def _reader_qos(self, topic: str):
+        """The graph's QoS for ``topic`` with a history of at least ``queue_depth``: a KEEP_LAST reader whose
+        history is full drops its oldest unread sample silently (reliability does not help), and reader
+        depth is local, so publishers' (shallow) profiles stay compatible."""
+        q = tp.QOS[topic]
+        return to_rclpy(tp.Qos(max(q.depth, self.queue_depth), q.reliability, q.durability))
+
+    def _queue_cb(self, topic: str) -> Callable[[bytes], None]:
+        return lambda data: self._queued.append((topic, data))  # used only in executor fallback mode
+
+    def announce_matched(self) -> bool:
+        """Publish ``recorder_matched`` with the publishers each subscription has matched, if that changed.
+
+        A publisher's own get_subscription_count() only says that its writer matched the recorder; samples
+        sent before the recorder's reader matched the writer are lost (volatile QoS). Publishers that must
+        not lose their first messages wait for this event to count them too.
+        """
+        counts = {topic: sub.get_publisher_count() for topic, sub in self.subs.items()}
+        if counts == self.matched:
+            return False
+        self.matched = counts
+        self.publish_event({'event': 'recorder_matched', 'node': _NAME, 'publishers': counts})
+        return True
+
+    # -- receiving ----------------------------------------------------------------------------------------
+    def publish_event(self, event: dict) -> None:
+        self.events_pub.publish(String(data=json.dumps(event)))
+
+    def write(self, topic: str, data: bytes) -> None:
+        """Record one serialized message with its simulated stamp as log and publish time."""
+        if self._stamped[topic]:
+            t = stamp_ns(data)
+            if topic == tp.CLOCK:
+                self.clock_ns = t
+            elif t > self.header_ns and topic in (tp.JOINT_STATES, tp.JOINT_COMMANDS):
+                self.header_ns = t
+        else:
+            t = self.clock_ns if self.clock_ns is not None else self.header_ns
+        self.bag.write_raw(topic, data, t, t)
+        if topic == tp.EVENTS:
+            self._on_event(data)
+
+    def _on_event(self, data: bytes) -> None:
+        self.events_seen += 1
+        try:
+            event = json.loads(cdr_string(data))
+        except (ValueError, struct.error):
+            return
+        if isinstance(event, dict) and event.get('event') == 'published' and isinstance(event.get('counts'), dict):
+            node = str(event.get('node', ''))
+            self.published[node] = {str(k): int(v) for k, v in event['counts'].items()}
+            self.get_logger().info(f'{node} published {self.published[node]}')
+
+    def expected_counts(self) -> dict[str, int]:
+        """Announced counts of the expected nodes, summed per recorded topic."""
+        want: dict[str, int] = {}
+        for node in self.expect_nodes:
+            for topic, n in self.published.get(node, {}).items():
+                if topic in self._stamped:
+                    want[topic] = want.get(topic, 0) + n
+        return want
+
+    def is_complete(self) -> bool:
+        if not all(n in self.published for n in self.expect_nodes):
+            return False
+        have = self.bag.counts()
+        return all(have.get(t, 0) >= n for t, n in self.expected_counts().items())
+
+    # -- main loop ----------------------------------------------------------------------------------------
+    def request_stop(self, reason: str) -> None:
+        if not self.stop_reason:
+            self.stop_reason = reason
+
+    def run(self) -> int:
+        """Record until complete, signalled or timed out; closes the bag; returns the exit code."""
+        takers, write = self.takers, self.write
+        while not self.stop_reason:
+            if _SIGNALLED:
+                self.request_stop(_SIGNALLED[0])
+                break
+            n = takers.drain(write, self._queued)
+            now = time.monotonic()
+            if now - self._matched_at >= MATCH_CHECK_S:
+                self._matched_at = now
+                self.announce_matched()
+            if n:
+                if self.first_message is None:
+                    self.first_message = now
+                self.last_message = now
+            if self.stop_on_complete and self.published and self.is_complete():
+                self.completed = True
+                self.request_stop('complete')
+                break
+            if n:
+                if self.batch_s > 0:
+                    time.sleep(self.batch_s)  # let messages accumulate: fewer wake-ups, less CPU stolen
+                continue
+            if self.timeout > 0 and now - self.last_message > self.timeout:
+                self.get_logger().warning(f'no message for {self.timeout:g} s: giving up')
+                self.request_stop('timeout')
+                break
+            if not rclpy.ok(context=self.context):
+                self.request_stop('shutdown')
+                break
+            takers.wait(WAIT_NS)
+        return self.close()
+
+    def close(self) -> int:
+        """Take what is still queued, close the bag with the ``parasync`` record; returns the exit code."""
+        if self.bag.closed:
+            return self._exit_code()
+        try:
+            self.takers.drain(self.write, self._queued)
+        except Exception as exc:  # noqa: BLE001 - never lose the bag over a late message
+            self.get_logger().error(f'final drain failed: {exc}')
+        if not self.completed and self.stop_on_complete and self.published and self.is_complete():
+            self.completed = True
+        counts = self.bag.counts()
+        self.bag.close(extra_metadata={
+            'node': _NAME,
+            'completed': json.dumps(self.completed),
+            'stop_reason': self.stop_reason or 'closed',
+            'counts': json.dumps(counts),
+            'expected_counts': json.dumps(self.expected_counts()),
+            'published': json.dumps(self.published),
+            'expect_nodes': json.dumps(self.expect_nodes),
+            'topics': json.dumps(self.topics),
+        })
+        self.takers.close()
+        total = sum(counts.values())
+        span = self.last_message - self.first_message if self.first_message is not None else 0.0
+        rate = f', {total / span:.0f} msg/s over {span:.2f} s' if span > 0 else ''
+        self.get_logger().info(f'closed {self.output} ({self.stop_reason}, completed={self.completed}{rate}): '
+                               f'{counts}')
+        return self._exit_code()
+
+    def _exit_code(self) -> int:
+        return EXIT_TIMEOUT if self.stop_reason == 'timeout' and self.stop_on_complete else EXIT_OK
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``recorder_node``: ``recorder_node --ros-args -p output:=run.mcap``."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    recorder = None
+    code = EXIT_ERROR
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _on_signal)
+    try:
+        recorder = Recorder()
+        code = recorder.run()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        code = recorder.close() if recorder is not None else EXIT_OK
+    except Exception as exc:  # noqa: BLE001 - report, close the bag, exit non-zero
+        print(f'recorder: {type(exc).__name__}: {exc}', file=sys.stderr)
+        if recorder is not None:
+            recorder.close()
+        code = EXIT_ERROR
+    finally:
+        if recorder is not None:
+            if not recorder.bag.closed:
+                recorder.close()
+            recorder.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

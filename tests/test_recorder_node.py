@@ -1,0 +1,187 @@
+"""The recorder node over real DDS: subprocesses on a private localhost-only domain.
+
+A fake graph node (parasync_record.fake_publisher) publishes JointState + Clock with stamps k · 1e-4 s and
+then the stop-protocol event; the recorder must stop by itself, close cleanly on SIGINT / SIGTERM, and leave
+the complete chunks readable after SIGKILL.
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip('rclpy')
+
+from parasync_core import topics as tp  # noqa: E402
+from parasync_record import bag_reader as br  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+TICK = 100_000  # ns, 1e-4 s
+N = 500
+_domain_offset = iter(range(50))
+
+
+def ros_env() -> dict[str, str]:
+    """Localhost-only discovery on a domain of its own (150–199) per call; the work tree's packages first."""
+    env = dict(os.environ)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['ROS_DOMAIN_ID'] = str((os.getpid() + next(_domain_offset)) % 50 + 150)
+    src = [str(ROOT / 'src' / p) for p in ('parasync_record', 'parasync_core')]
+    env['PYTHONPATH'] = os.pathsep.join(src + [env.get('PYTHONPATH', '')]).rstrip(os.pathsep)
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+def start_recorder(env, output: Path, *params: str) -> subprocess.Popen:
+    args = [sys.executable, '-m', 'parasync_record.recorder_node', '--ros-args', '-p', f'output:={output}',
+            '-p', 'expect_nodes:=[fake]', '-p', 'timeout:=15.0']
+    for p in params:
+        args += ['-p', p]
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def start_publisher(env, count: int, rate: float = 0.0) -> subprocess.Popen:
+    args = [sys.executable, '-m', 'parasync_record.fake_publisher', '--count', str(count), '--rate', str(rate),
+            '--node', 'fake', '--wait', '15']
+    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def stop(proc: subprocess.Popen) -> str:
+    """Make sure a process is gone (SIGINT, then SIGKILL); returns its output (idempotent)."""
+    if not hasattr(proc, 'output'):
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(5)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+        proc.output = proc.communicate()[0] or ''
+    return proc.output
+
+
+def wait_for_messages(path: Path, n: int, timeout: float = 15.0) -> br.BagInfo:
+    """Poll the growing bag (read as a truncated file) until it holds ≥ n /clock messages."""
+    end = time.monotonic() + timeout
+    info = None
+    while time.monotonic() < end:
+        if path.exists() and path.stat().st_size > 0:
+            info = br.inspect(path)
+            if info.counts.get(tp.CLOCK, 0) >= n:
+                return info
+        time.sleep(0.1)
+    raise AssertionError(f'bag never reached {n} /clock messages: {info}')
+
+
+def assert_consecutive(path: Path, topic: str, n: int, truncated: bool = False) -> None:
+    """Messages 0 … n−1 of ``topic``, in order, log time = stamp = k · TICK; decodable by rclpy too."""
+    from rclpy.serialization import deserialize_message
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore' if truncated else 'error', br.BagTruncatedWarning)
+        decoded = list(br.read_messages(path, topics=[topic]))
+        raw = list(br.read_messages(path, topics=[topic], decode=False))
+    assert len(decoded) == len(raw) == n
+    cls = Clock if topic == tp.CLOCK else JointState
+    for k, (m, r) in enumerate(zip(decoded, raw)):
+        assert m.log_time_ns == k * TICK
+        rmsg = deserialize_message(r.data, cls)
+        if topic == tp.CLOCK:
+            stamp, rstamp = m.data.clock, rmsg.clock
+        else:
+            stamp, rstamp = m.data.header.stamp, rmsg.header.stamp
+            assert list(m.data.position) == list(rmsg.position) == [float(k + i) for i in range(6)]
+            assert list(m.data.name) == tp.joint_names(6)
+        assert stamp.sec * 10**9 + stamp.nanosec == k * TICK
+        assert (rstamp.sec, rstamp.nanosec) == (stamp.sec, stamp.nanosec)
+
+
+def test_recorder_stops_by_itself_with_every_message(tmp_path):
+    env = ros_env()
+    out = tmp_path / 'nested' / 'run.mcap'
+    rec = start_recorder(env, out)
+    pub = start_publisher(env, N)
+    try:
+        assert pub.wait(20) == 0, stop(pub) + stop(rec)
+        assert rec.wait(15) == 0, stop(rec)  # exits 0 by itself once the published counts are in
+    finally:
+        rec_out, pub_out = stop(rec), stop(pub)
+    info = br.inspect(out)
+    assert not info.truncated, rec_out
+    assert info.counts[tp.CLOCK] == N and info.counts[tp.JOINT_STATES] == N, rec_out
+    assert (info.start_ns, info.end_ns) == (0, (N - 1) * TICK)
+    assert_consecutive(out, tp.CLOCK, N)
+    assert_consecutive(out, tp.JOINT_STATES, N)
+    events = [(m.log_time_ns, json.loads(m.data.data)) for m in br.read_messages(out, topics=[tp.EVENTS])]
+    assert info.counts[tp.EVENTS] == len(events)
+    names = [e['event'] for _, e in events]
+    # the recorder's own start-up events, then fake's published (recorder_matched repeats as writers match)
+    assert names[0] == 'recorder_ready' and set(names[1:-1]) == {'recorder_matched'}, names
+    assert events[-1][1] == {'event': 'published', 'node': 'fake', 'counts': {tp.JOINT_STATES: N, tp.CLOCK: N}}
+    # stamped with the latest /clock taken before it (the last ticks may be taken just after it)
+    assert 0 < events[-1][0] <= (N - 1) * TICK and events[-1][0] % TICK == 0
+    assert events[-2][1]['publishers'][tp.CLOCK] == 1 and events[0][0] == 0
+    meta = info.metadata['parasync']
+    assert json.loads(meta['completed']) is True and meta['stop_reason'] == 'complete'
+    assert json.loads(meta['counts'])[tp.CLOCK] == N
+    rb = info.rosbag2
+    assert rb['message_count'] == 2 * N + len(events)
+    assert {t['topic_metadata']['name']: t['message_count'] for t in rb['topics_with_message_count']} == \
+        info.counts
+    assert json.loads(pub_out.strip().splitlines()[-1])['count'] == N
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_signal_mid_run_closes_a_clean_bag(tmp_path, sig):
+    env = ros_env()
+    out = tmp_path / 'sig.mcap'
+    total = 40_000  # 20 s at 2000 ticks/s: still running when signalled
+    rec = start_recorder(env, out, 'chunk_size:=16384')
+    pub = start_publisher(env, total, rate=2000)
+    try:
+        wait_for_messages(out, 1000)
+        rec.send_signal(sig)
+        assert rec.wait(10) == 0
+    finally:
+        rec_out, _ = stop(rec), stop(pub)
+    info = br.inspect(out)
+    assert not info.truncated, rec_out
+    n = info.counts[tp.CLOCK]
+    assert 1000 <= n < total
+    assert abs(info.counts[tp.JOINT_STATES] - n) <= 5
+    assert_consecutive(out, tp.CLOCK, n)
+    meta = info.metadata['parasync']
+    assert json.loads(meta['completed']) is False and meta['stop_reason'] == sig.name
+    assert json.loads(meta['counts']) == info.counts
+    assert info.rosbag2['message_count'] == info.message_count
+
+
+def test_sigkill_leaves_complete_chunks_readable(tmp_path):
+    env = ros_env()
+    out = tmp_path / 'killed.mcap'
+    rec = start_recorder(env, out, 'chunk_size:=4096')
+    pub = start_publisher(env, 40_000, rate=2000)
+    try:
+        before = wait_for_messages(out, 2000)
+        rec.kill()
+        rec.wait(5)
+    finally:
+        stop(rec), stop(pub)
+    info = br.inspect(out)
+    assert info.truncated and info.reason
+    assert info.metadata == {}  # closing records never written
+    assert info.chunk_count >= 20 and info.chunk_count >= before.chunk_count
+    n = info.counts[tp.CLOCK]
+    assert n >= before.counts[tp.CLOCK] >= 2000
+    assert_consecutive(out, tp.CLOCK, n, truncated=True)
+    assert_consecutive(out, tp.JOINT_STATES, info.counts[tp.JOINT_STATES], truncated=True)
+    with pytest.raises(br.BagError, match='truncated'):
+        list(br.read_messages(out, strict=True))
