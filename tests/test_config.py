@@ -44,3 +44,14 @@ def test_bad_parameters_are_refused_naming_file_node_and_key(tmp_path, overlay, 
         load_run([BASE, str(bad)])
     assert message in str(exc.value)
     assert 'bad.yaml' in str(exc.value)
+
+
+def test_experiment_overlay_has_section_6_2_reference_and_eq_42_43_gains():
+    sc = load_run([BASE, str(CONFIG / 'tapmp_experiment.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml')])
+    apd = load_run([BASE, str(CONFIG / 'tapmp_experiment.yaml'), str(CONFIG / 'laws' / 'apd_dc.yaml')])
+    assert sc.plant.trajectory.frequency == sc.plant.trajectory.b_frequency == 0.18
+    assert sc.plant.ticks == 55560
+    g = sc.controller.parts['gains']
+    np.testing.assert_array_equal(g['lambda_p'], [3.8, 3.0, 4.0])
+    np.testing.assert_array_equal(g['D'], [50, 50, 50])
+    np.testing.assert_array_equal(apd.controller.parts['gains']['kv'], [30, 30, 28])   # eq 43: k_v = Λ_v

@@ -71,6 +71,7 @@ class ControllerNode(graph.GraphNode):
 
     def run(self) -> None:
         self.wait_for_subscribers({topics.JOINT_COMMANDS: self.cmd_pub}, 1 + self.with_recorder)
+        self.wait_for_publishers([topics.JOINT_STATES])
         self.spin_until(lambda: self.buffer.get(0, self.need_task) is not None, 'the reference for tick 0')
         self.event('ready', law=self.setup.law)
         self.event('controller_info', law=self.setup.law, servo_period=self.setup.servo_period,

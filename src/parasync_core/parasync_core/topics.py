@@ -48,13 +48,15 @@ class Qos:
     durability: str = 'volatile'
 
 
-#: Deep reliable queues on the data path: the lock-step loop never has more than a few messages in flight
-#: between plant and controller, the depth is for the recorder, which must never lose one.
-DATA_QOS = Qos(depth=100)
+#: Reliable keep-last queues on the data path. The lock-step loop never has more than a few messages in flight
+#: between plant and controller; the depth is for the recorder, which must never lose one: a reliable writer
+#: drops unacknowledged samples beyond its depth. 1000 keeps 0.1 s of 10 kHz ticks; 10000 costs ≈ 10 %
+#: ticks/s in the lock-step loop (measured: 445 vs 479 ticks/s at depth 10000 vs 100).
+DATA_QOS = Qos(depth=1000)
 #: Events are latched so that a late-joining recorder still gets the run's start-up events.
 EVENTS_QOS = Qos(depth=1000, durability='transient_local')
 #: /clock as rosgraph's default: reliable, volatile.
-CLOCK_QOS = Qos(depth=100)
+CLOCK_QOS = Qos(depth=1000)
 
 QOS: dict[str, Qos] = {t: DATA_QOS for t in TYPES} | {CLOCK: CLOCK_QOS, EVENTS: EVENTS_QOS}
 

@@ -64,9 +64,13 @@ class PlantNode(graph.GraphNode):
     def handshake(self) -> None:
         n_sub = 1 + self.with_recorder
         self.wait_for_subscribers({topics.JOINT_STATES: self.js_pub, topics.CLOCK: self.clock_pub}, n_sub)
+        self.wait_for_publishers([topics.JOINT_COMMANDS])
         waiting = self.peers + (['recorder'] if self.with_recorder else [])
         self.spin_until(lambda: all(self.seen('ready', n) or self.seen('recorder_ready', n) for n in waiting),
                         f'ready events from {waiting}')
+        if self.with_recorder:
+            self.wait_for_recorder([topics.CLOCK, topics.JOINT_STATES, topics.JOINT_COMMANDS,
+                                    topics.REFERENCE_JOINT, topics.REFERENCE_TASK])
         self.event('run_info', servo_period=self.p.servo_period, ticks=self.setup.ticks, n_joints=self.p.n_joints,
                    L1=self.p.body.L1, platform='tapmp', seed=self.setup.seed, sources=params.params_files(sys.argv))
 

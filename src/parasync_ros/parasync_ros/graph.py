@@ -70,6 +70,7 @@ class GraphNode(Node):
         super().__init__(name, automatically_declare_parameters_from_overrides=True)
         self.events_pub = self.publisher(String, topics.EVENTS)
         self.activity = 0
+        self.subs: dict = {}
         self.subscribe(String, topics.EVENTS, self._on_event)
         self.executor_ = SingleThreadedExecutor(context=self.context)
         self.executor_.add_node(self)
@@ -82,7 +83,7 @@ class GraphNode(Node):
         def counted(msg):
             self.activity += 1
             callback(msg)
-        self.create_subscription(msg_type, topic, counted, profile(topic))
+        self.subs[topic] = self.create_subscription(msg_type, topic, counted, profile(topic))
 
     def publisher(self, msg_type, topic: str):
         """A publisher with the graph's QoS for ``topic``."""
@@ -120,6 +121,21 @@ class GraphNode(Node):
         for topic, pub in publishers.items():
             self.spin_until(lambda: pub.get_subscription_count() >= expected,
                             f'{expected} subscriber(s) on {topic}', timeout)
+
+    def wait_for_publishers(self, names: list[str], timeout: float | None = None) -> None:
+        """Block until each of our subscriptions has matched a publisher (the reader side of the match)."""
+        for topic in names:
+            self.spin_until(lambda: self.subs[topic].get_publisher_count() >= 1, f'a publisher on {topic}', timeout)
+
+    def recorder_has(self, names: list[str]) -> bool:
+        """True once the recorder reported that its subscriptions matched a publisher on each topic."""
+        return any(e.get('event') == 'recorder_matched'
+                   and all(e.get('publishers', {}).get(t, 0) >= 1 for t in names) for e in self.peer_events)
+
+    def wait_for_recorder(self, names: list[str]) -> None:
+        """Both sides matched before the first message: get_subscription_count() only shows our writer's side,
+        a sample sent before the recorder's reader matched us would be lost."""
+        self.spin_until(lambda: self.recorder_has(names), f'the recorder to match {names}')
 
     def finish(self) -> None:
         """Announce the published counts and make sure every reliable message has been acknowledged."""

@@ -71,6 +71,8 @@ class TrajectoryNode(graph.GraphNode):
 
     def run(self) -> None:
         self.wait_for_subscribers(self.pubs, 1 + self.with_recorder)
+        if self.with_recorder:
+            self.wait_for_recorder(list(self.pubs))
         self.stream()
         self.event('ready', chunks=self.n_chunks, chunk_points=self.setup.chunk_points)
         self.spin_until(lambda: self.seen('run_complete', 'plant'), 'the end of the run')
