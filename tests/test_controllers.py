@@ -118,3 +118,23 @@ def test_reset_restores_the_first_tick_behaviour():
     c.step(np.full(3, 1e-6), r, DT)
     c.reset()
     np.testing.assert_array_equal(c.step(np.zeros(3), r, DT), first)
+
+
+def test_retune_changes_gains_and_keeps_integral_and_history():
+    g = dict(lambda_p=[1e3] * 3, lambda_v=[100] * 3, B=[1.0] * 3, D=[100] * 3, K_T=[1] * 3)
+    a, b = make('sc_dc', **g), make('sc_dc', **g)
+    r = ref([1e-5, -2e-5, 3e-5])
+    for q in (np.zeros(3), np.full(3, 1e-7)):
+        a.step(q, r, DT)
+        b.step(q, r, DT)
+    stiffer = make('sc_dc', **{**g, 'lambda_v': [200] * 3})
+    a.retune(stiffer)
+    np.testing.assert_array_equal(a.shaper.integral, b.shaper.integral)       # state kept
+    np.testing.assert_array_equal(a.feedback.lambda_v, [200, 200, 200])        # gain taken over
+    q = np.full(3, 2e-7)
+    ua, ub = a.step(q, r, DT), b.step(q, r, DT)
+    # only Λv changed: the difference is ΔΛv · n with the same n = ė_c + D e_c (same state, same measurement)
+    s = b.last_shaped
+    np.testing.assert_allclose(ua - ub, 100.0 * (s.Ed + 100.0 * s.E), rtol=1e-9)
+    with pytest.raises(ValueError):
+        a.retune(make('pd', kp=[1] * 3, kd=[1] * 3))

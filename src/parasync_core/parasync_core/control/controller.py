@@ -68,6 +68,18 @@ class Controller:
         self.previous_command = None
         self.last_shaped = None
 
+    def retune(self, new: 'Controller') -> None:
+        """Take over the gains of ``new`` (same law) and keep this controller's state: the encoder history,
+        the previous command and each part's ``STATE`` attributes (e.g. the integral of c). A gain change during
+        a run therefore acts from the next tick on without a reset transient."""
+        if self.name != new.name:
+            raise ValueError(f'cannot retune {self.name} with the gains of {new.name}')
+        for mine, theirs in ((self.shaper, new.shaper), (self.feedback, new.feedback),
+                             (self.compensation, new.compensation)):
+            keep = getattr(mine, 'STATE', ())
+            mine.__dict__.update({k: v for k, v in vars(theirs).items() if k not in keep})
+        self.command_limit = new.command_limit
+
     def step(self, q: np.ndarray, ref: Reference, dt: float) -> np.ndarray:
         q = np.asarray(q, dtype=float)
         qd, qdd = self.diff.update(q, dt)

@@ -70,6 +70,8 @@ class CouplingIntegralError:
     I_k = I_(k−1) + c_k Δt (so on the first tick e_c = e + B c Δt).
     """
 
+    STATE = ('integral',)   # kept by Controller.retune; everything else is a gain
+
     def __init__(self, b: np.ndarray):
         self.b = np.asarray(b, dtype=float)
         self.integral = np.zeros_like(self.b)
