@@ -10,12 +10,14 @@ from __future__ import annotations
 import sys
 
 import numpy as np
+from rcl_interfaces.msg import SetParametersResult
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from parasync_core import topics
-from parasync_core.config import build_controller, controller_from
+from parasync_core.config import ConfigError, Flat, build_controller, controller_from
 from parasync_core.refbuffer import ReferenceBuffer
+from parasync_core.schema import runtime_tunable
 from parasync_ros import graph, params
 from parasync_ros.stamps import tick_of, time_msg
 
@@ -31,6 +33,10 @@ class ControllerNode(graph.GraphNode):
         self.with_recorder, self.timeout = opts.recorder, opts.timeout
         self.setup = controller_from(flat)
         self.controller = build_controller(self.setup)
+        self.flat = flat
+        self.retuned: tuple[dict, object] | None = None
+        params.redeclare_described(self, flat, lambda key: runtime_tunable(key, self.setup.law))
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         self.tick_ns = topics.tick_ns(self.setup.servo_period)
         self.need_task = self.setup.law in NEEDS_TASK
         self.buffer = ReferenceBuffer()
@@ -41,6 +47,25 @@ class ControllerNode(graph.GraphNode):
         self.subscribe(JointState, topics.JOINT_STATES, self.on_state)
         for topic, space in ((topics.REFERENCE_JOINT, 'joint'), (topics.REFERENCE_TASK, 'task')):
             self.subscribe(JointTrajectory, topic, lambda m, s=space: self.on_reference(m, s))
+
+    def on_set_parameters(self, changes) -> SetParametersResult:
+        """Validate a gain change with the same builders as start-up; apply it from the next tick on."""
+        values = {**self.flat.values, **{p.name: params.plain(p.value) for p in changes}}
+        flat = Flat(self.flat.node, values, {**self.flat.origin, **{p.name: '<set_parameters>' for p in changes}})
+        try:
+            new = build_controller(controller_from(flat))
+        except (ConfigError, ValueError) as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.flat = flat
+        self.retuned = ({p.name: params.plain(p.value) for p in changes}, new)
+        return SetParametersResult(successful=True)
+
+    def apply_retune(self, k: int) -> None:
+        changes, new = self.retuned
+        self.retuned = None
+        self.controller.retune(new)
+        self.event('parameters_changed', tick=k, changes=changes)
+        self.get_logger().info(f'gains changed from tick {k}: {changes}')
 
     def on_reference(self, msg: JointTrajectory, space: str) -> None:
         k0 = tick_of(msg.header.stamp, self.tick_ns)
@@ -61,6 +86,8 @@ class ControllerNode(graph.GraphNode):
             ref = self.buffer.get(k, self.need_task)
             if ref is None:
                 return
+            if self.retuned is not None:
+                self.apply_retune(k)
             u = self.controller.step(self.measurements.pop(k), ref, self.setup.servo_period)
             msg = JointState(name=self.names, effort=u.tolist())
             msg.header.stamp = time_msg(k * self.tick_ns)

@@ -32,6 +32,7 @@ class PlantNode(graph.GraphNode):
         super().__init__(NAME)
         flat = params.flat_from_node(self, sys.argv)
         self.setup = plant_from(flat)
+        params.redeclare_described(self, flat, lambda key: False)
         g = graph.GraphOptions.read(flat)
         self.peers, self.with_recorder, self.progress_every, self.timeout = list(g.peers), g.recorder, g.progress_every, g.timeout
         self.clock_every = g.clock_every

@@ -9,9 +9,13 @@ with a message naming file, node and key instead of an rcl parser trace.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from typing import Any
 
+from rcl_interfaces.msg import ParameterDescriptor
+
 from parasync_core.config import ConfigError, Flat, load_param_files
+from parasync_core.schema import describe
 
 
 def params_files(argv: list[str]) -> list[str]:
@@ -41,13 +45,25 @@ def fail(node: str, exc: BaseException) -> None:
 RCLPY_BUILTINS = ('use_sim_time', 'start_type_description_service')
 
 
-def _plain(value: Any) -> Any:
+def plain(value: Any) -> Any:
+    """A parameter value as plain Python (arrays as lists)."""
     return list(value) if hasattr(value, '__len__') and not isinstance(value, str) else value
+
+
+def redeclare_described(node, flat: Flat, tunable: Callable[[str], bool]) -> None:
+    """Re-declare every validated parameter with a descriptor: what it is and its unit (parasync_core.schema),
+    read-only unless ``tunable(key)`` (rclpy then refuses a change itself). Types stay fixed: rclpy refuses a
+    change of type, the set-parameters callback validates the value with the core's builders."""
+    for key in flat.values:
+        value = node.get_parameter(key).value
+        node.undeclare_parameter(key)
+        node.declare_parameter(key, value, ParameterDescriptor(
+            name=key, description=describe(key), read_only=not tunable(key)))
 
 
 def flat_from_node(node, argv: list[str]) -> Flat:
     """The node's parameters as a core :class:`Flat`, with the file each key came from for messages."""
     origins = load_param_files(params_files(argv))[node.get_name()].origin if params_files(argv) else {}
-    values = {name: _plain(p.value) for name, p in node.get_parameters_by_prefix('').items()
+    values = {name: plain(p.value) for name, p in node.get_parameters_by_prefix('').items()
               if name not in RCLPY_BUILTINS}
     return Flat(node.get_name(), values, {k: origins.get(k, '<command line>') for k in values})

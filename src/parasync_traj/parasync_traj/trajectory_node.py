@@ -40,6 +40,7 @@ class TrajectoryNode(graph.GraphNode):
         opts = graph.GraphOptions.read(flat)
         self.with_recorder, self.timeout = opts.recorder, opts.timeout
         self.setup = reference_from(flat)
+        params.redeclare_described(self, flat, lambda key: False)
         self.tick_ns = topics.tick_ns(self.setup.servo_period)
         self.ref = reference_arrays(self.setup)
         self.next_chunk = 0

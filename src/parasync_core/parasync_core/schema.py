@@ -1,0 +1,73 @@
+"""What each parameter means, for the nodes' parameter descriptors (``ros2 param describe``) and the docs.
+
+The validation itself lives in ``config.py``; this table only says what a key is, in which unit, and whether it
+may change while a run is going (only the active law's gains may: they are applied from the next tick on and
+recorded as an event).
+"""
+from __future__ import annotations
+
+import fnmatch
+
+DESCRIPTIONS: dict[str, str] = {
+    'servo_period': 'servo period Ts [s] (PMAC: 1e-4)',
+    'duration': 'length of the run [s]',
+    'trajectory.center': 'XZ circle centre (X, Z) [m]',
+    'trajectory.radius': 'XZ circle radius [m]',
+    'trajectory.frequency': 'circle frequency [Hz]',
+    'trajectory.circle_phase_deg': 'circle start angle θ0 [deg]; X = cX + r sin θ, Z = cZ + r cos θ',
+    'trajectory.b_amplitude_deg': 'B sine amplitude [deg]',
+    'trajectory.b_frequency': 'B sine frequency [Hz]',
+    'trajectory.b_phase_deg': 'B sine phase [deg]',
+    'graph.recorder': 'a recorder is part of the graph (publishers wait for it)',
+    'graph.peers': 'nodes the plant waits for before tick 0',
+    'graph.progress_every': 'wall seconds between progress lines',
+    'graph.timeout': 'wall seconds without any message before a node gives up',
+    'graph.clock_every': 'the plant publishes /clock every this many ticks',
+    'body.*': 'true rigid-body parameter of the rig (mp, m1…m3 [kg], Iy [kg·m²], L1 [m], g [m/s²])',
+    'model': "mass matrix of the plant's physics: exact | eq13",
+    'substeps': 'RK4 steps per servo period',
+    'viscous': 'viscous friction per motor [N·s/m]',
+    'coulomb': 'Coulomb friction per motor [N]',
+    'coulomb_velocity': 'velocity scale v_s of the smooth sign tanh(q̇ / v_s) [m/s]',
+    'force_limit': 'amplifier saturation per motor [N]',
+    'force_per_command_unit': 'amplifier gain κ [N per command unit]',
+    'encoder_lsb': 'encoder resolution [m] (0 = ideal)',
+    'noise_std': 'encoder noise before quantization, standard deviation [m]',
+    'command_delay': 'servo periods between a command and its application',
+    'start': 'initial state: on_trajectory | at_rest',
+    'seed': 'seed of the plant noise generator',
+    'law': 'control law: apd_dc | sc_dc | pd | spd | spd_tde | sc_tde',
+    'model.*': "controller's identified model parameter (mp, m1…m3 [kg], Iy [kg·m²], L1 [m], g [m/s²])",
+    'model_form': "mass matrix form of the controller's model: eq13 | exact",
+    'command_limit': 'controller output limit per motor [command units]',
+    'gains.*.lambda_p': 'Λp, coupling-deviation gain [N/m] (000 eq. 25)',
+    'gains.*.lambda_v': 'Λv, gain on n = ė_c + D e_c [N·s/m] (000 eq. 25)',
+    'gains.*.B': 'B, coupling coefficient of ∫c [1/s] (000 eq. 22)',
+    'gains.*.D': 'D, balance of synchronization and tracking [1/s] (000 eq. 24)',
+    'gains.*.K_T': 'K_T, dynamics-compensation gain [1] (000 eq. 25)',
+    'gains.*.K_T1': 'K_T1, dynamics-compensation gain [1] (000 eq. 38)',
+    'gains.*.kp': 'proportional gain [N/m]',
+    'gains.*.kv': 'velocity gain [N·s/m] (000 eq. 38)',
+    'gains.*.kd': 'derivative gain [N·s/m]',
+    'gains.*.beta': 'β, cross-coupling coefficient (001 eq. 13)',
+    'gains.*.kp_star': 'K_P*, TDE proportional gain [1/s²] (001 eq. 23)',
+    'gains.*.kd_star': 'K_D*, TDE derivative gain [1/s] (001 eq. 23)',
+    'gains.*.beta_star': 'β*, TDE cross-coupling coefficient (001 eq. 23)',
+    'gains.*.M_bar': 'M̄, TDE constant inertia [kg] (001 eq. 19, 25)',
+    'L1': 'platform width of the inverse kinematics q_d = IK(x_d) [m] (000 eq. 2)',
+    'chunk_points': 'reference points per JointTrajectory message',
+    'lead_chunks': 'chunks published ahead of the plant clock',
+    'output': 'path of the MCAP bag',
+}
+
+
+def describe(key: str) -> str:
+    """The description of a flattened parameter name ('' if none is known)."""
+    if key in DESCRIPTIONS:
+        return DESCRIPTIONS[key]
+    return next((d for pattern, d in DESCRIPTIONS.items() if '*' in pattern and fnmatch.fnmatchcase(key, pattern)), '')
+
+
+def runtime_tunable(key: str, law: str) -> bool:
+    """Only the active law's gains may change during a run."""
+    return key.startswith(f'gains.{law}.')

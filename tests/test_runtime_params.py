@@ -1,0 +1,59 @@
+"""Runtime gain changes go through the same validation, act from the next tick, and are recorded as events."""
+import json
+import os
+
+import numpy as np
+import pytest
+
+from parasync_core import runner, topics
+from parasync_record import analysis, bag_reader
+
+import graph_runs as gr
+
+
+def set_params(domain: int, node: str, values: dict) -> list:
+    """Call <node>/set_parameters from a separate rclpy context on the run's domain."""
+    import rclpy
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    try:
+        n = rclpy.create_node('test_tuner', context=ctx)
+        cli = n.create_client(SetParameters, f'/{node}/set_parameters')
+        assert cli.wait_for_service(timeout_sec=20)
+        req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+        fut = cli.call_async(req)
+        ex = rclpy.executors.SingleThreadedExecutor(context=ctx)
+        ex.add_node(n)
+        ex.spin_until_future_complete(fut, timeout_sec=20)
+        return fut.result().results
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
+def test_gain_change_mid_run_is_validated_applied_and_recorded(tmp_path, monkeypatch):
+    domain = 150 + os.getpid() % 40
+    monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
+    bag = tmp_path / 'tuned.mcap'
+    cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 1.5, **{'graph.progress_every': 0.2}))
+    p = gr.start(bag, cfgs, '--no-analysis')
+    try:
+        gr.wait_for_progress(tmp_path / 'tuned.logs' / 'plant.log')
+        bad = set_params(domain, 'controller', {'gains.sc_dc.D': [200.0, -1.0, 200.0]})
+        assert not bad[0].successful and 'gains.sc_dc.D: every value must be > 0' in bad[0].reason
+        ro = set_params(domain, 'controller', {'law': 'apd_dc'})
+        assert not ro[0].successful and 'read-only' in ro[0].reason
+        ok = set_params(domain, 'controller', {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]})
+        assert ok[0].successful, ok[0].reason
+    finally:
+        out, _ = p.communicate(timeout=120)
+    assert p.returncode == 0, out
+    events = [json.loads(m.data) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])]
+    changed = [e for e in events if e['event'] == 'parameters_changed']
+    assert len(changed) == 1 and changed[0]['changes'] == {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]}
+    k = changed[0]['tick']
+    g, r = analysis.load_run(bag), runner.run_files(cfgs)
+    assert 0 < k < len(r.t)
+    np.testing.assert_array_equal(g.command[:k], r.command[:k])      # identical up to the change …
+    assert not np.array_equal(g.command[k], r.command[k])            # … and the new gains act from tick k
