@@ -109,3 +109,19 @@ def test_a_dead_controller_stops_the_run_and_is_named(tmp_path):
     assert p.returncode != 0
     assert 'controller_node died' in out
     assert bag_reader.topic_counts(bag)[topics.JOINT_STATES] > 0   # the partial bag is kept and readable
+
+
+def test_sigkill_of_the_recorder_leaves_a_partial_bag_the_analysis_marks_truncated(tmp_path):
+    bag = tmp_path / 'killed.mcap'
+    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 3.0, **{'graph.progress_every': 0.2})),
+                 '--no-analysis')
+    gr.wait_for_progress(tmp_path / 'killed.logs' / 'plant.log', min_lines=4)
+    subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', 'recorder_node'], check=True)
+    out, _ = p.communicate(timeout=60)
+    assert p.returncode != 0 and 'recorder_node died' in out
+    info = bag_reader.inspect(bag)
+    assert info.truncated
+    ts = analysis.load_run(bag)
+    assert ts.meta['truncated'] and 0 < len(ts.t) < 30000
+    summary = analysis.analyse(bag)
+    assert summary['truncated'] and all(np.isfinite(summary['tracking']['mae']))

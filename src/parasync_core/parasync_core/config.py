@@ -62,7 +62,10 @@ def load_param_files(paths: list[str | Path]) -> dict[str, Flat]:
     """Merge parameter files into one :class:`Flat` per node (shared ``/**`` values included)."""
     merged = {n: Flat(n, {}, {}) for n in NODES}
     for path in paths:
-        doc = yaml.safe_load(Path(path).read_text()) or {}
+        try:
+            doc = yaml.safe_load(Path(path).read_text()) or {}
+        except yaml.YAMLError as exc:
+            raise ConfigError(f'{path}: not valid YAML: {exc}') from None
         if not isinstance(doc, dict):
             raise ConfigError(f'{path}: expected a mapping of node names, got {type(doc).__name__}')
         for node, section in doc.items():
@@ -71,7 +74,10 @@ def load_param_files(paths: list[str | Path]) -> dict[str, Flat]:
                 raise ConfigError(f'{path}: unknown node section {node!r} (expected one of {NODES} or /**)')
             if not isinstance(section, dict) or set(section) != {'ros__parameters'}:
                 raise ConfigError(f"{path}: {node}: expected exactly one key 'ros__parameters'")
-            for key, value in flatten(section['ros__parameters'] or {}).items():
+            body = section['ros__parameters'] or {}
+            if not isinstance(body, dict):
+                raise ConfigError(f"{path}: {node}: 'ros__parameters' must be a mapping of parameter names")
+            for key, value in flatten(body).items():
                 for t in targets:
                     merged[t].values[key] = value
                     merged[t].origin[key] = str(path)
@@ -103,16 +109,21 @@ class Reader:
                     raise TypeError
                 return v
             if kind is int:
-                if isinstance(v, bool) or int(v) != v:
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or (
+                        isinstance(v, float) and not v.is_integer()):
                     raise TypeError
                 return int(v)
             if isinstance(v, bool):
                 raise TypeError
+            if not np.isfinite(float(v)):
+                raise ValueError
             return float(v)
         except (TypeError, ValueError):
-            raise ConfigError(f'{self.flat.where(key)}: expected {kind.__name__}, got {v!r}') from None
+            what = 'a finite number' if kind is float else kind.__name__
+            raise ConfigError(f'{self.flat.where(key)}: expected {what}, got {v!r}') from None
 
-    def vector(self, key: str, n: int, default: Any = None, positive: bool = False) -> np.ndarray:
+    def vector(self, key: str, n: int, default: Any = None, positive: bool = False,
+               finite: bool = False) -> np.ndarray:
         self.used.add(key)
         v = self.flat.values.get(key, default)
         if v is None:
@@ -123,7 +134,14 @@ class Reader:
         arr = arr.astype(float)
         if positive and not np.all(arr > 0):
             raise ConfigError(f'{self.flat.where(key)}: every value must be > 0, got {v!r}')
+        if (finite or not positive) and not np.all(np.isfinite(arr)):
+            raise ConfigError(f'{self.flat.where(key)}: every value must be finite, got {v!r}')
         return arr
+
+    def require(self, key: str, ok: bool, expected: str, value: Any) -> None:
+        """Refuse ``value`` of ``key`` unless ``ok``, naming file, node and key and what was expected."""
+        if not ok:
+            raise ConfigError(f'{self.flat.where(key)}: expected {expected}, got {value!r}')
 
     def check_unknown(self) -> None:
         for key in self.flat.values:
@@ -138,9 +156,14 @@ SHARED_KEYS_IGNORED_BY_NODES = ('use_sim_time', 'graph.')
 
 def servo_period(r: Reader) -> float:
     ts = r.get('servo_period', 1e-4)
-    if not ts > 0:
-        raise ConfigError(f'{r.flat.where("servo_period")}: must be > 0, got {ts}')
+    r.require('servo_period', np.isfinite(ts) and ts > 0, 'a finite number > 0 [s]', ts)
     return ts
+
+
+def duration(r: Reader) -> float:
+    d = r.get('duration', 2.5)
+    r.require('duration', np.isfinite(d) and d > 0, 'a finite number > 0 [s]', d)
+    return d
 
 
 def trajectory_from(r: Reader) -> CircleSine:
@@ -205,9 +228,17 @@ def plant_from(flat: Flat) -> PlantSetup:
     start = r.get('start', 'on_trajectory', str)
     if start not in ('on_trajectory', 'at_rest'):
         raise ConfigError(f"{flat.where('start')}: expected 'on_trajectory' or 'at_rest', got {start!r}")
-    if params.substeps < 1 or params.command_delay < 0 or params.coulomb_velocity <= 0:
-        raise ConfigError(f'{flat.node}: substeps ≥ 1, command_delay ≥ 0 and coulomb_velocity > 0 required')
-    setup = PlantSetup(params, r.get('seed', 0, int), start, r.get('duration', 2.5), trajectory_from(r))
+    r.require('substeps', params.substeps >= 1, 'an integer ≥ 1', params.substeps)
+    r.require('command_delay', params.command_delay >= 0, 'an integer ≥ 0', params.command_delay)
+    for key in ('coulomb_velocity', 'force_per_command_unit'):
+        r.require(key, getattr(params, key) > 0, 'a number > 0', getattr(params, key))
+    for key in ('encoder_lsb', 'noise_std'):
+        r.require(key, np.isfinite(getattr(params, key)) and getattr(params, key) >= 0, 'a finite number ≥ 0',
+                  getattr(params, key))
+    for key in ('viscous', 'coulomb'):
+        v = np.asarray(getattr(params, key))
+        r.require(key, bool(np.all(np.isfinite(v)) and np.all(v >= 0)), 'finite numbers ≥ 0', getattr(params, key))
+    setup = PlantSetup(params, r.get('seed', 0, int), start, duration(r), trajectory_from(r))
     r.check_unknown()
     return setup
 
@@ -231,10 +262,11 @@ class ReferenceSetup:
 
 def reference_from(flat: Flat) -> ReferenceSetup:
     r = Reader(flat, SHARED_KEYS_IGNORED_BY_NODES)
-    setup = ReferenceSetup(trajectory_from(r), servo_period(r), r.get('duration', 2.5), r.get('L1', 0.09),
+    setup = ReferenceSetup(trajectory_from(r), servo_period(r), duration(r), r.get('L1', 0.09),
                            r.get('chunk_points', 500, int), r.get('lead_chunks', 4, int))
-    if setup.chunk_points < 1 or setup.lead_chunks < 1 or setup.L1 <= 0:
-        raise ConfigError(f'{flat.node}: chunk_points ≥ 1, lead_chunks ≥ 1 and L1 > 0 required')
+    r.require('chunk_points', setup.chunk_points >= 1, 'an integer ≥ 1', setup.chunk_points)
+    r.require('lead_chunks', setup.lead_chunks >= 1, 'an integer ≥ 1', setup.lead_chunks)
+    r.require('L1', np.isfinite(setup.L1) and setup.L1 > 0, 'a finite number > 0 [m]', setup.L1)
     r.check_unknown()
     return setup
 
@@ -252,20 +284,12 @@ class ControllerSetup:
 
 
 def _gains(r: Reader, law: str, n: int) -> dict[str, np.ndarray]:
+    """The gains of ``law``: n finite values each, positive except K_T1 (eq. 38 allows switching it off)."""
     g = f'gains.{law}.'
-    if law == 'apd_dc':
-        return {'kp': r.vector(g + 'kp', n, positive=True), 'kv': r.vector(g + 'kv', n, positive=True),
-                'K_T1': r.vector(g + 'K_T1', n)}
-    if law == 'sc_dc':
-        return {k: r.vector(g + k, n, positive=True) for k in ('lambda_p', 'lambda_v', 'B', 'D', 'K_T')}
-    if law in ('pd', 'spd'):
-        out = {'kp': r.vector(g + 'kp', n, positive=True), 'kd': r.vector(g + 'kd', n, positive=True)}
-        if law == 'spd':
-            out['beta'] = r.vector(g + 'beta', n, positive=True)
-        return out
-    if law == 'spd_tde':
-        return {k: r.vector(g + k, n, positive=True) for k in ('kp_star', 'kd_star', 'beta_star', 'M_bar')}
-    return {k: r.vector(g + k, n, positive=True) for k in ('lambda_p', 'lambda_v', 'B', 'D', 'M_bar')}
+    names = {'apd_dc': ('kp', 'kv', 'K_T1'), 'sc_dc': ('lambda_p', 'lambda_v', 'B', 'D', 'K_T'),
+             'pd': ('kp', 'kd'), 'spd': ('kp', 'kd', 'beta'), 'spd_tde': ('kp_star', 'kd_star', 'beta_star', 'M_bar'),
+             'sc_tde': ('lambda_p', 'lambda_v', 'B', 'D', 'M_bar')}[law]
+    return {k: r.vector(g + k, n, positive=k != 'K_T1', finite=True) for k in names}
 
 
 def controller_from(flat: Flat, n: int = 3) -> ControllerSetup:

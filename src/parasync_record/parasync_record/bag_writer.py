@@ -212,6 +212,11 @@ class BagWriter:
             'ros_distro': os.environ.get('ROS_DISTRO', 'jazzy'),
         }
 
+    def flush(self) -> None:
+        """Close the open chunk and write it out now (crash safety: a SIGKILL loses only what came after)."""
+        if not self.closed:
+            self._writer.flush()
+
     def close(self, extra_metadata: dict[str, str] | None = None) -> None:
         """Finish the file: the ``rosbag2`` metadata record (``serialized_metadata`` YAML), the ``parasync``
         record with ``extra_metadata`` if given (values made str), summary, footer. Idempotent."""

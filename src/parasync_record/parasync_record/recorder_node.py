@@ -155,6 +155,8 @@ class Recorder(Node):
         chunk_size = int(self.get_parameter('chunk_size').value)
         self.queue_depth = int(self.get_parameter('queue_depth').value)
         self.batch_s = max(0.0, float(self.get_parameter('batch_ms').value) * 1e-3)
+        self.flush_every = max(0.0, float(self.get_parameter('flush_every').value))
+        self._flushed_at = time.monotonic()
 
         self.bag = BagWriter(self.output, chunk_size=chunk_size)
         try:
@@ -213,6 +215,9 @@ class Recorder(Node):
         self.declare_parameter('queue_depth', DEFAULT_QUEUE_DEPTH, d(
             'history depth of each subscription (at least the topic\'s own): unread messages the recorder can '
             'fall behind by before DDS drops the oldest', type=ParameterType.PARAMETER_INTEGER, read_only=True))
+        self.declare_parameter('flush_every', 0.5, d(
+            'seconds of wall time between forced chunk flushes: a killed recorder loses at most this much, '
+            'whatever chunk_size (0: flush only when a chunk is full)', dynamic_typing=True))
         self.declare_parameter('batch_ms', 2.0, d(
             'after taking messages, sleep this long before the next take, so the recorder wakes up a few '
             'hundred times per second instead of once per message (0: take as soon as data arrive)',
@@ -300,6 +305,9 @@ class Recorder(Node):
                 break
             n = takers.drain(write, self._queued)
             now = time.monotonic()
+            if self.flush_every and now - self._flushed_at >= self.flush_every:
+                self._flushed_at = now
+                self.bag.flush()
             if now - self._matched_at >= MATCH_CHECK_S:
                 self._matched_at = now
                 self.announce_matched()

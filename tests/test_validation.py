@@ -1,0 +1,96 @@
+"""Bad input gets a clear error before anything starts; property-based checks of validation and analysis."""
+import io
+import subprocess
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from parasync_core.config import ConfigError, load_run
+from parasync_record import analysis, bag_reader
+
+import graph_runs as gr
+from conftest import CONFIG
+
+BASE = str(CONFIG / 'tapmp_sim.yaml')
+
+
+@pytest.mark.parametrize('overlay,message', [
+    ('plant: {ros__parameters: {force_limit: [300.0, 300.0]}}', 'plant.force_limit: expected 3 numbers'),
+    ('plant: {ros__parameters: {encoder_lsb: "fine"}}', 'plant.encoder_lsb: expected a finite number'),
+    ('controller: {ros__parameters: {gains: {sc_dc: {lambda_v: [150.0, -1.0, 108.5]}}}}', 'must be > 0'),
+    ('controller: {ros__parameters: {typo_key: 1}}', 'controller.typo_key: unknown parameter'),
+    ('trajectory: {ros__parameters: {servo_period: 5.0e-3}}', "differs from the plant's servo period"),
+    ('plant: {ros__parameters: [1, 2]}', "plant: 'ros__parameters' must be a mapping"),
+    ('{unclosed: [1, 2', 'bad.yaml: not valid YAML'),
+])
+def test_run_script_refuses_bad_configs_before_starting_any_node(tmp_path, overlay, message):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(overlay + '\n')
+    done = gr.run(tmp_path / 'never.mcap', [BASE, str(bad)], timeout=60)
+    assert done.returncode == 2, done.stdout
+    assert message in done.stdout and 'nothing started' in done.stdout
+    assert not (tmp_path / 'never.mcap').exists()
+
+
+KEYS = ['plant.viscous', 'plant.seed', 'plant.encoder_lsb', 'plant.substeps', 'controller.command_limit',
+        'controller.gains.sc_dc.D', 'controller.law', 'trajectory.chunk_points', '/**.servo_period']
+VALUES = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(allow_nan=True, allow_infinity=True),
+                   st.text(max_size=5), st.lists(st.floats(-1e3, 1e3), max_size=4))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(key=st.sampled_from(KEYS), value=VALUES)
+def test_any_single_mangled_value_loads_or_is_refused_with_its_key(tmp_path, key, value):
+    node, _, name = key.partition('.') if not key.startswith('/**') else ('/**', '', key[4:])
+    tree: dict = {}
+    cur = tree
+    *parents, leaf = name.split('.')
+    for p in parents:
+        cur = cur.setdefault(p, {})
+    cur[leaf] = value
+    f = tmp_path / 'mangled.yaml'
+    f.write_text(yaml.safe_dump({node: {'ros__parameters': tree}}))
+    try:
+        cfg = load_run([BASE, str(f)])
+    except ConfigError as exc:
+        assert 'mangled.yaml' in str(exc) or 'differs' in str(exc)
+        assert leaf in str(exc) or 'differs' in str(exc) or 'required' in str(exc)
+    else:   # accepted values are usable numbers
+        assert cfg.plant.params.servo_period > 0 and cfg.reference.chunk_points >= 1
+
+
+@pytest.fixture(scope='module')
+def small_bag(tmp_path_factory):
+    from parasync_core import runner
+    from parasync_record.export import write_timeseries_bag
+    tmp = tmp_path_factory.mktemp('bag')
+    cfgs = gr.configs('sc_dc', gr.short_config(tmp, 0.02))
+    path = tmp / 'small.mcap'
+    write_timeseries_bag(runner.run_files(cfgs), path, 'sc_dc', cfgs)
+    return path.read_bytes()
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_analysis_of_a_mangled_bag_reports_or_refuses_never_crashes(tmp_path, small_bag, data):
+    raw = bytearray(small_bag)
+    kind = data.draw(st.sampled_from(['cut', 'flip', 'zero']))
+    if kind == 'cut':
+        raw = raw[:data.draw(st.integers(0, len(raw) - 1))]
+    else:
+        for _ in range(data.draw(st.integers(1, 8))):
+            i = data.draw(st.integers(0, len(raw) - 1))
+            raw[i] = (raw[i] ^ 0xFF) if kind == 'flip' else 0
+    f = tmp_path / 'mangled.mcap'
+    f.write_bytes(bytes(raw))
+    try:
+        ts = analysis.load_run(f)
+    except (bag_reader.BagError, analysis.AnalysisError) as exc:
+        assert str(exc)                                  # a message, not a traceback
+    else:
+        assert np.all(np.isfinite(ts.q_meas)) or ts.meta.get('warnings')
+        if kind == 'cut':
+            assert ts.meta['truncated'] or len(raw) == len(small_bag)
