@@ -40,6 +40,18 @@ plant:
     command_delay: 1              # servo periods of computation delay (command k applied from t_(k+1))
     start: on_trajectory          # on_trajectory | at_rest
     seed: 1
+    safety:                       # the cabinet's supervision (README "Cabinet safety"); none trips in a healthy run
+      following_warning: [5.0e-5, 5.0e-5, 5.0e-5]   # m, warning level of |q_d − q| (PMAC Ixx12)
+      following_fatal: [5.0e-4, 5.0e-4, 5.0e-4]     # m, fatal level: amplifiers off (PMAC Ixx11)
+      soft_min: [-0.04, -0.04, -0.04]               # m, soft position limits per motor
+      soft_max: [0.04, 0.04, 0.04]
+      watchdog_ticks: 10          # no valid command for 10 periods (1 ms) → amplifiers off
+      command_wait: 1.0           # s of wall time the lock-step plant waits before a command counts missing
+      disabled: brake             # coast | brake (dynamic braking when the amplifiers are off)
+      brake_damping: [200.0, 200.0, 200.0]          # N·s/m
+    dac:
+      bits: 0                     # 0: no DAC quantization in the paper's simulation (16 for a ±10 V PMAC DAC)
+      full_scale: 300.0           # command units at full DAC output (= the amplifier limit here)
 
 controller:
   ros__parameters:

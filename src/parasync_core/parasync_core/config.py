@@ -22,6 +22,7 @@ from .control import compensation as comp
 from .control import errors as err
 from .control import feedback as fb
 from .control.controller import Controller
+from .cabinet import FAULT_KINDS, Fault, SafetyParams
 from .plant import PlantParams
 from .tapmp.dynamics import MODELS, TapmpParams
 from .trajectory import CircleSine
@@ -123,7 +124,7 @@ class Reader:
             raise ConfigError(f'{self.flat.where(key)}: expected {what}, got {v!r}') from None
 
     def vector(self, key: str, n: int, default: Any = None, positive: bool = False,
-               finite: bool = False) -> np.ndarray:
+               finite: bool = True) -> np.ndarray:
         self.used.add(key)
         v = self.flat.values.get(key, default)
         if v is None:
@@ -134,7 +135,7 @@ class Reader:
         arr = arr.astype(float)
         if positive and not np.all(arr > 0):
             raise ConfigError(f'{self.flat.where(key)}: every value must be > 0, got {v!r}')
-        if (finite or not positive) and not np.all(np.isfinite(arr)):
+        if finite and not np.all(np.isfinite(arr)):
             raise ConfigError(f'{self.flat.where(key)}: every value must be finite, got {v!r}')
         return arr
 
@@ -193,6 +194,60 @@ def model_form(r: Reader, key: str, default: str) -> str:
     return form
 
 
+def faults_from(r: Reader, n: int) -> tuple[Fault, ...]:
+    """``faults.names: [a, b]`` and ``faults.<name>.{kind, start, duration, motors, value}`` (parameter files
+    hold no lists of mappings, hence the names list). No ``start``: the fault waits for its service call."""
+    names = r.flat.values.get('faults.names', [])
+    r.used.add('faults.names')
+    if not isinstance(names, (list, tuple)) or not all(isinstance(x, str) for x in names):
+        raise ConfigError(f"{r.flat.where('faults.names')}: expected a list of fault names, got {names!r}")
+    out = []
+    for name in names:
+        key = f'faults.{name}.'
+        kind = r.get(key + 'kind', None, str)
+        r.require(key + 'kind', kind in FAULT_KINDS, f'one of {FAULT_KINDS}', kind)
+        motors = r.flat.values.get(key + 'motors', [])
+        r.used.add(key + 'motors')
+        r.require(key + 'motors', isinstance(motors, (list, tuple)) and all(
+            isinstance(m, int) and not isinstance(m, bool) and 1 <= m <= n for m in motors),
+            f'motor numbers 1…{n}', motors)
+        f = Fault(name, kind, r.get(key + 'start', np.inf), r.get(key + 'duration', np.inf), tuple(motors),
+                  r.get(key + 'value', 0.0))
+        r.require(key + 'start', f.start >= 0, 'a time ≥ 0 [s]', f.start)
+        r.require(key + 'duration', f.duration > 0, 'a duration > 0 [s]', f.duration)
+        out.append(f)
+    return tuple(out)
+
+
+def safety_from(r: Reader, n: int) -> SafetyParams:
+    """``safety.*`` and ``dac.*`` keys (all optional: the defaults check nothing)."""
+    d = SafetyParams()
+    vec = lambda key, default: tuple(r.vector(key, n, default, finite=False))  # noqa: E731
+    p = SafetyParams(
+        following_warning=vec('safety.following_warning', d.following_warning),
+        following_fatal=vec('safety.following_fatal', d.following_fatal),
+        soft_min=vec('safety.soft_min', d.soft_min), soft_max=vec('safety.soft_max', d.soft_max),
+        watchdog_ticks=r.get('safety.watchdog_ticks', d.watchdog_ticks, int),
+        command_wait=r.get('safety.command_wait', d.command_wait),
+        disabled=r.get('safety.disabled', d.disabled, str),
+        brake_damping=tuple(r.vector('safety.brake_damping', n, d.brake_damping)),
+        dac_bits=r.get('dac.bits', d.dac_bits, int),
+        dac_full_scale=r.get('dac.full_scale', d.dac_full_scale),
+        faults=faults_from(r, n))
+    r.require('safety.watchdog_ticks', p.watchdog_ticks >= 0, 'an integer ≥ 0 (0: off)', p.watchdog_ticks)
+    r.require('safety.command_wait', p.command_wait > 0, 'a time > 0 [s]', p.command_wait)
+    r.require('safety.disabled', p.disabled in ('coast', 'brake'), "'coast' or 'brake'", p.disabled)
+    r.require('safety.brake_damping', all(c >= 0 for c in p.brake_damping), 'values ≥ 0 [N·s/m]', p.brake_damping)
+    r.require('dac.bits', 0 <= p.dac_bits <= 32, 'an integer 0…32 (0: no quantization)', p.dac_bits)
+    r.require('dac.full_scale', p.dac_full_scale > 0, 'a value > 0 [command units]', p.dac_full_scale)
+    for lo, hi in (('following_warning', 'following_fatal'),):
+        r.require(f'safety.{lo}', all(v > 0 for v in getattr(p, lo)), 'values > 0 [m]', getattr(p, lo))
+        r.require(f'safety.{hi}', all(v > 0 for v in getattr(p, hi)), 'values > 0 [m]', getattr(p, hi))
+    r.require('safety.soft_max', all(a < b for a, b in zip(p.soft_min, p.soft_max)), 'soft_max > soft_min',
+              p.soft_max)
+    return p
+
+
 @dataclass(frozen=True)
 class PlantSetup:
     """Everything the plant node / runner needs: physics, seed, start, run length."""
@@ -202,6 +257,7 @@ class PlantSetup:
     start: str
     duration: float
     trajectory: CircleSine
+    safety: SafetyParams = SafetyParams()
 
     @property
     def ticks(self) -> int:
@@ -219,7 +275,7 @@ def plant_from(flat: Flat) -> PlantSetup:
         viscous=tuple(r.vector('viscous', 3, 0.0)),
         coulomb=tuple(r.vector('coulomb', 3, 0.0)),
         coulomb_velocity=r.get('coulomb_velocity', 1e-4),
-        force_limit=tuple(r.vector('force_limit', 3, inf3, positive=True)),
+        force_limit=tuple(r.vector('force_limit', 3, inf3, positive=True, finite=False)),
         force_per_command_unit=r.get('force_per_command_unit', 1.0),
         encoder_lsb=r.get('encoder_lsb', 0.0),
         noise_std=r.get('noise_std', 0.0),
@@ -238,7 +294,8 @@ def plant_from(flat: Flat) -> PlantSetup:
     for key in ('viscous', 'coulomb'):
         v = np.asarray(getattr(params, key))
         r.require(key, bool(np.all(np.isfinite(v)) and np.all(v >= 0)), 'finite numbers ≥ 0', getattr(params, key))
-    setup = PlantSetup(params, r.get('seed', 0, int), start, duration(r), trajectory_from(r))
+    setup = PlantSetup(params, r.get('seed', 0, int), start, duration(r), trajectory_from(r),
+                       safety_from(r, params.n_joints))
     r.check_unknown()
     return setup
 
@@ -289,7 +346,7 @@ def _gains(r: Reader, law: str, n: int) -> dict[str, np.ndarray]:
     names = {'apd_dc': ('kp', 'kv', 'K_T1'), 'sc_dc': ('lambda_p', 'lambda_v', 'B', 'D', 'K_T'),
              'pd': ('kp', 'kd'), 'spd': ('kp', 'kd', 'beta'), 'spd_tde': ('kp_star', 'kd_star', 'beta_star', 'M_bar'),
              'sc_tde': ('lambda_p', 'lambda_v', 'B', 'D', 'M_bar')}[law]
-    return {k: r.vector(g + k, n, positive=k != 'K_T1', finite=True) for k in names}
+    return {k: r.vector(g + k, n, positive=k != 'K_T1') for k in names}
 
 
 def controller_from(flat: Flat, n: int = 3) -> ControllerSetup:
@@ -299,7 +356,7 @@ def controller_from(flat: Flat, n: int = 3) -> ControllerSetup:
         raise ConfigError(f"{flat.where('law')}: expected one of {LAWS}, got {law!r}")
     parts = {'gains': _gains(r, law, n), 'model': body_from(r, 'model'),
              'model_form': model_form(r, 'model_form', 'eq13'),
-             'command_limit': r.vector('command_limit', n, [np.inf] * n, positive=True)}
+             'command_limit': r.vector('command_limit', n, [np.inf] * n, positive=True, finite=False)}
     setup = ControllerSetup(law, servo_period(r), parts)
     r.check_unknown()
     for key in flat.values:  # gains of other laws may sit in the file; those of this law must all be known

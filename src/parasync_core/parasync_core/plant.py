@@ -55,6 +55,27 @@ class PlantState:
     applied: np.ndarray
 
 
+@dataclass(frozen=True)
+class Drive:
+    """What the cabinet's amplifiers do with the commanded force over one period (``parasync_core.cabinet``).
+
+    enabled        False: no amplifier force; with ``brake_damping`` the windings are shorted (dynamic braking,
+                   −c q̇ per motor), without it the motors coast
+    efficiency     α per motor: the force actually produced is α f (actuator loss of efficiency, 001 eq. 9)
+    load           external force per motor [N] (a load step), not part of the amplifier output
+    """
+
+    enabled: bool = True
+    efficiency: np.ndarray | None = None
+    load: np.ndarray | None = None
+    brake_damping: np.ndarray | None = None
+
+    def amplifier(self, force: np.ndarray) -> np.ndarray:
+        if not self.enabled:
+            return np.zeros_like(force)
+        return force if self.efficiency is None else self.efficiency * force
+
+
 def initial_state(params: PlantParams, x0: np.ndarray, xd0: np.ndarray | None = None) -> PlantState:
     """At rest (``xd0`` None) or moving at ``xd0``; no pending command, zero force applied."""
     n = params.n_joints
@@ -87,18 +108,34 @@ def motor_force(command: np.ndarray, params: PlantParams) -> np.ndarray:
     return np.clip(params.force_per_command_unit * np.asarray(command, dtype=float), -limit, limit)
 
 
-def derivative(y: np.ndarray, force: np.ndarray, params: PlantParams) -> np.ndarray:
-    """ẏ for y = (x, ẋ) under constant motor forces ``force``."""
+def derivative(y: np.ndarray, force: np.ndarray, params: PlantParams,
+               damping: np.ndarray | None = None) -> np.ndarray:
+    """ẏ for y = (x, ẋ) under constant motor forces ``force`` (plus −``damping`` q̇ when braking)."""
     x, xd = y[:3], y[3:]
     J = kin.jacobian(x, params.body.L1)
-    u = J.T @ (force + friction(J @ xd, params))
+    qd = J @ xd
+    f = force + friction(qd, params)
+    if damping is not None:
+        f = f - damping * qd
+    u = J.T @ f
     return np.concatenate([xd, dyn.accel(x, xd, u, params.body, params.model)])
 
 
-def transition(state: PlantState, command: np.ndarray, params: PlantParams) -> PlantState:
-    """Advance one servo period with the command of this tick (applied after ``command_delay`` ticks)."""
+def transition(state: PlantState, command: np.ndarray, params: PlantParams, drive: Drive | None = None
+               ) -> PlantState:
+    """Advance one servo period with the command of this tick (applied after ``command_delay`` ticks).
+
+    ``drive`` (from the cabinet) changes what the amplifiers produce; None is the plain, healthy rig.
+    ``applied`` is the amplifier output; a load is external and not part of it.
+    """
     queue = state.pending + (np.asarray(command, dtype=float),)
     force = motor_force(queue[0], params)
+    damping = None
+    if drive is not None:
+        force = drive.amplifier(force)
+        damping = None if drive.enabled else drive.brake_damping
+    total = force if drive is None or drive.load is None else force + drive.load
     h = params.servo_period / params.substeps
-    y = rk4(lambda y: derivative(y, force, params), np.concatenate([state.x, state.xd]), h, params.substeps)
+    y = rk4(lambda y: derivative(y, total, params, damping), np.concatenate([state.x, state.xd]), h,
+            params.substeps)
     return replace(state, k=state.k + 1, x=y[:3], xd=y[3:], pending=queue[1:], applied=force)

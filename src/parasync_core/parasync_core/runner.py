@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import plant as pl
+from .cabinet import Cabinet
 from .config import ReferenceSetup, RunConfig, build_controller, load_run
 from .control.controller import Reference
 from .tapmp import kinematics as kin
@@ -38,17 +39,20 @@ def run(cfg: RunConfig) -> TimeSeries:
     state = start_state(cfg.plant)
     n, N = p.n_joints, cfg.plant.ticks
     q_meas, command, applied, x_true = (np.empty((N, n)) for _ in range(4))
+    cab = Cabinet(cfg.plant.safety, n, p.servo_period, p.encoder_lsb)
     for k in range(N):
         x_true[k] = state.x
-        q_meas[k] = pl.measure(state, rng, p)
+        q_meas[k] = cab.read(k, pl.measure(state, rng, p), ref['q'][k], rng)
         r = Reference(ref['q'][k], ref['qd'][k], ref['qdd'][k], ref['x'][k], ref['xd'][k], ref['xdd'][k])
         command[k] = ctrl.step(q_meas[k], r, p.servo_period)
-        state = pl.transition(state, command[k], p)
+        u, drive = cab.drive(k, command[k])
+        state = pl.transition(state, u, p, drive)
         applied[k] = state.applied
     return TimeSeries(ref['t'], q_meas, ref['q'], ref['qd'], ref['qdd'], ref['x'], ref['xd'], ref['xdd'],
                       command, applied, x_true,
                       meta={'law': cfg.controller.law, 'sources': list(cfg.sources), 'L1': p.body.L1,
-                            'servo_period': p.servo_period, 'source': 'in-process'})
+                            'servo_period': p.servo_period, 'source': 'in-process',
+                            'events': cab.events, 'cabinet': cab.status()})
 
 
 def run_files(paths: list[str]) -> TimeSeries:
