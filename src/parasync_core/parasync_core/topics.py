@@ -15,6 +15,8 @@ Stamps: tick k is at t_k = k · Ts, carried as integer nanoseconds k · round(Ts
 /reference/task    trajectory_msgs/msg/JointTrajectory  the first point, point j at time_from_start = j · Ts,
                                                   positions/velocities/accelerations (joint q1… / task X, Z, B)
 /parasync/events   std_msgs/msg/String            every node, JSON objects {"event": …, "node": …, …}
+/diagnostics       diagnostic_msgs/msg/DiagnosticArray  plant, every graph.diagnostics_every ticks: servo loop,
+                                                  amplifiers, following error, active faults
 """
 from __future__ import annotations
 
@@ -26,6 +28,7 @@ JOINT_COMMANDS = '/joint_commands'
 REFERENCE_JOINT = '/reference/joint'
 REFERENCE_TASK = '/reference/task'
 EVENTS = '/parasync/events'
+DIAGNOSTICS = '/diagnostics'
 
 TYPES: dict[str, str] = {
     CLOCK: 'rosgraph_msgs/msg/Clock',
@@ -34,6 +37,7 @@ TYPES: dict[str, str] = {
     REFERENCE_JOINT: 'trajectory_msgs/msg/JointTrajectory',
     REFERENCE_TASK: 'trajectory_msgs/msg/JointTrajectory',
     EVENTS: 'std_msgs/msg/String',
+    DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
 }
 
 TASK_AXES = ('X', 'Z', 'B')

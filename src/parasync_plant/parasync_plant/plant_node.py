@@ -1,12 +1,17 @@
 """The plant node: the stand-in for the PMAC cabinet and the TAPMP it drives.
 
-Lock-step servo cycle, one tick k at sim time t_k = k Ts:
-  1. publish /clock = t_k and /joint_states (encoder reading q_k, backward-difference velocity, the force applied
-     over the last period);
-  2. wait for the /joint_commands message stamped t_k;
-  3. advance the core plant one servo period (``parasync_core.plant.transition``).
-After tick N − 1 it publishes the final state (tick N), announces ``run_complete`` and its counts, and exits.
-The physics, the noise generator and their order of use are exactly those of ``parasync_core.runner.run``.
+Per servo tick k at sim time t_k = k Ts (``parasync_core``: ``plant.measure``, ``cabinet.read``,
+``cabinet.drive``, ``plant.transition`` — the in-process runner's sequence):
+  1. read the encoders through the cabinet (encoder faults, following-error and soft-limit checks);
+  2. publish /clock (every ``graph.clock_every`` ticks) and /joint_states (reading, backward-difference
+     velocity, the force applied over the last period);
+  3. get the command for tick k — lock-step: wait for it (a run is reproducible bit for bit); real time: take
+     the newest command that has arrived by the tick's deadline;
+  4. pass it through the cabinet (validation, watchdog, DAC, injected faults, e-stop) and advance one period.
+After tick N − 1 it publishes the final state (tick N), ``run_complete`` with the servo statistics, and exits.
+
+Services (std_srvs/Trigger): ``~/estop``, ``~/enable``, and ``~/fault/<name>`` for every configured fault.
+Cabinet events go to /parasync/events; /diagnostics carries servo, amplifier, following-error and fault status.
 """
 from __future__ import annotations
 
@@ -14,13 +19,19 @@ import sys
 import time
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
 
 from parasync_core import plant as pl
 from parasync_core import topics
+from parasync_core.cabinet import Cabinet
 from parasync_core.config import plant_from
+from parasync_core.refbuffer import ReferenceBuffer
 from parasync_core.runner import start_state
+from parasync_core.servo_stats import ServoStats
 from parasync_ros import graph, params
 from parasync_ros.stamps import tick_of, time_msg
 
@@ -33,25 +44,67 @@ class PlantNode(graph.GraphNode):
         flat = params.flat_from_node(self, sys.argv)
         self.setup = plant_from(flat)
         params.redeclare_described(self, flat, lambda key: False)
-        g = graph.GraphOptions.read(flat)
-        self.peers, self.with_recorder, self.progress_every, self.timeout = list(g.peers), g.recorder, g.progress_every, g.timeout
-        self.clock_every = g.clock_every
+        self.g = graph.GraphOptions.read(flat)
+        self.timeout = self.g.timeout
         self.p = self.setup.params
         self.tick_ns = topics.tick_ns(self.p.servo_period)
         self.names = topics.joint_names(self.p.n_joints)
         self.rng = np.random.default_rng(self.setup.seed)
         self.state = start_state(self.setup)
+        self.cabinet = Cabinet(self.setup.safety, self.p.n_joints, self.p.servo_period, self.p.encoder_lsb)
+        self.stats = ServoStats(self.p.servo_period)
+        self.requests: list[tuple[str, str | None]] = []
+        self.sent_events = 0
         self.command: dict[int, np.ndarray] = {}
+        self.references = ReferenceBuffer()
         self.clock_pub = self.publisher(Clock, topics.CLOCK)
         self.js_pub = self.publisher(JointState, topics.JOINT_STATES)
+        self.diag_pub = self.publisher(DiagnosticArray, topics.DIAGNOSTICS)
         self.subscribe(JointState, topics.JOINT_COMMANDS, self.on_command)
+        self.subscribe(JointTrajectory, topics.REFERENCE_JOINT, self.on_reference)
+        self.create_service(Trigger, '~/estop', lambda req, res: self.request(res, 'estop'))
+        self.create_service(Trigger, '~/enable', lambda req, res: self.request(res, 'enable'))
+        for f in self.setup.safety.faults:
+            self.create_service(Trigger, f'~/fault/{f.name}', lambda req, res, n=f.name: self.request(res, 'fault', n))
 
+    # -- callbacks ----------------------------------------------------------------------------------------
     def on_command(self, msg: JointState) -> None:
         self.command[tick_of(msg.header.stamp, self.tick_ns)] = np.asarray(msg.effort, dtype=float)
 
+    def on_reference(self, msg: JointTrajectory) -> None:
+        pts = msg.points
+        self.references.add('joint', tick_of(msg.header.stamp, self.tick_ns), np.array([p.positions for p in pts]),
+                            np.array([p.velocities for p in pts]), np.array([p.accelerations for p in pts]))
+
+    def request(self, res: Trigger.Response, what: str, fault: str | None = None) -> Trigger.Response:
+        """Service requests take effect at the start of the next tick (never in the middle of one)."""
+        self.requests.append((what, fault))
+        res.success, res.message = True, f'{what} {fault or ""}'.strip() + ' at the next tick'
+        return res
+
+    # -- one tick ----------------------------------------------------------------------------------------
+    def apply_requests(self, k: int) -> None:
+        for what, fault in self.requests:
+            if what == 'estop':
+                self.cabinet.estop(k)
+            elif what == 'enable':
+                self.cabinet.enable(k)
+            else:
+                self.cabinet.trigger(fault, k)
+        self.requests.clear()
+
+    def reference_q(self, k: int, wait: bool) -> np.ndarray | None:
+        """The joint reference of tick k for the following-error check (lock-step waits for it)."""
+        if wait:
+            self.spin_until(lambda: self.references.get(k, need_task=False) is not None,
+                            f'the reference for tick {k}')
+        ref = self.references.get(k, need_task=False)
+        self.references.release_before(k)
+        return None if ref is None else ref.q
+
     def publish_tick(self, k: int, q: np.ndarray, q_prev: np.ndarray | None) -> None:
         stamp = time_msg(k * self.tick_ns)
-        if k % self.clock_every == 0 or k == self.setup.ticks:
+        if k % self.g.clock_every == 0 or k == self.setup.ticks:
             self.clock_pub.publish(Clock(clock=stamp))
             self.count(topics.CLOCK)
         msg = JointState(name=self.names)
@@ -62,36 +115,115 @@ class PlantNode(graph.GraphNode):
         self.js_pub.publish(msg)
         self.count(topics.JOINT_STATES)
 
+    def publish_events(self) -> None:
+        for e in self.cabinet.events[self.sent_events:]:
+            self.event(e['event'], **{key: v for key, v in e.items() if key != 'event'})
+        self.sent_events = len(self.cabinet.events)
+
+    def publish_diagnostics(self, k: int) -> None:
+        st, servo = self.cabinet.status(), self.stats.summary()
+        kv = lambda d: [KeyValue(key=str(a), value=str(b)) for a, b in d.items()]  # noqa: E731
+        ok, warn, err = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
+        msg = DiagnosticArray(status=[
+            DiagnosticStatus(level=warn if servo['overruns'] or servo['missed_commands'] else ok,
+                             name='parasync/plant: servo loop', hardware_id='tapmp',
+                             message=f'{self.g.mode}, tick {k}', values=kv({'tick': k, **servo})),
+            DiagnosticStatus(level=ok if st['enabled'] else err, name='parasync/plant: amplifiers',
+                             hardware_id='tapmp', message='enabled' if st['enabled'] else f"disabled: {st['trip']}",
+                             values=kv({'enabled': st['enabled'], 'trip': st['trip']})),
+            DiagnosticStatus(level=warn if self.cabinet.warning.any() else ok,
+                             name='parasync/plant: following error', hardware_id='tapmp',
+                             message='max |q_d − q| [m]', values=kv(dict(zip(self.names, st['max_following_error'])))),
+            DiagnosticStatus(level=warn if st['active_faults'] else ok, name='parasync/plant: faults',
+                             hardware_id='tapmp', message=', '.join(st['active_faults']) or 'none',
+                             values=kv({'active': st['active_faults']}))])
+        msg.header.stamp = time_msg(k * self.tick_ns)
+        self.diag_pub.publish(msg)
+        self.count(topics.DIAGNOSTICS)
+
+    def command_lockstep(self, k: int) -> np.ndarray | None:
+        """Wait for the command of tick k; after the first miss only one servo period (the watchdog counts)."""
+        if not self.cabinet.enabled:
+            return self.command.pop(k, None)
+        wait = self.setup.safety.command_wait if self.cabinet.missing == 0 else self.p.servo_period
+        self.wait_for(lambda: k in self.command, wait)
+        return self.command.pop(k, None)
+
+    def command_realtime(self, k: int) -> np.ndarray | None:
+        """The newest command answering tick k − 1 or later; older ones arrived too late."""
+        self.executor_.spin_once(timeout_sec=0)
+        fresh = None
+        for j in sorted(self.command):
+            u = self.command.pop(j)
+            if j >= k - 1:
+                fresh = u
+            else:
+                self.stats.late_commands += 1
+        if fresh is None and k > 0:
+            self.stats.missed_commands += 1
+        return fresh
+
+    def step(self, k: int, q_prev: np.ndarray | None, realtime: bool) -> np.ndarray:
+        self.apply_requests(k)
+        q = self.cabinet.read(k, pl.measure(self.state, self.rng, self.p), self.reference_q(k, not realtime),
+                              self.rng)
+        if not realtime or k % self.g.publish_every == 0:
+            self.publish_tick(k, q, q_prev)
+        u = self.command_realtime(k) if realtime else self.command_lockstep(k)
+        command, drive = self.cabinet.drive(k, u)
+        self.state = pl.transition(self.state, command, self.p, drive)
+        self.publish_events()
+        if k % self.g.diagnostics_every == 0:
+            self.publish_diagnostics(k)
+        return q
+
+    # -- the run -----------------------------------------------------------------------------------------
     def handshake(self) -> None:
-        n_sub = 1 + self.with_recorder
+        n_sub = 1 + self.g.recorder
         self.wait_for_subscribers({topics.JOINT_STATES: self.js_pub, topics.CLOCK: self.clock_pub}, n_sub)
-        self.wait_for_publishers([topics.JOINT_COMMANDS])
-        waiting = self.peers + (['recorder'] if self.with_recorder else [])
+        self.wait_for_publishers([topics.JOINT_COMMANDS, topics.REFERENCE_JOINT])
+        waiting = list(self.g.peers) + (['recorder'] if self.g.recorder else [])
         self.spin_until(lambda: all(self.seen('ready', n) or self.seen('recorder_ready', n) for n in waiting),
                         f'ready events from {waiting}')
-        if self.with_recorder:
+        if self.g.recorder:
             self.wait_for_recorder([topics.CLOCK, topics.JOINT_STATES, topics.JOINT_COMMANDS,
-                                    topics.REFERENCE_JOINT, topics.REFERENCE_TASK])
+                                    topics.REFERENCE_JOINT, topics.REFERENCE_TASK, topics.DIAGNOSTICS])
         self.event('run_info', servo_period=self.p.servo_period, ticks=self.setup.ticks, n_joints=self.p.n_joints,
-                   L1=self.p.body.L1, platform='tapmp', seed=self.setup.seed, sources=params.params_files(sys.argv))
+                   L1=self.p.body.L1, platform='tapmp', seed=self.setup.seed, mode=self.g.mode,
+                   sources=params.params_files(sys.argv))
 
     def run(self) -> None:
         self.handshake()
-        N, q_prev, t0, last = self.setup.ticks, None, time.monotonic(), time.monotonic()
+        realtime = self.g.mode == 'realtime'
+        N, Ts, q_prev = self.setup.ticks, self.p.servo_period, None
+        t0 = last = time.monotonic()
         for k in range(N):
-            q = pl.measure(self.state, self.rng, self.p)
-            self.publish_tick(k, q, q_prev)
-            self.spin_until(lambda: k in self.command, f'the command for tick {k}')
-            self.state = pl.transition(self.state, self.command.pop(k), self.p)
-            q_prev = q
-            if time.monotonic() - last >= self.progress_every:
-                last = time.monotonic()
-                self.get_logger().info(f'tick {k + 1}/{N} ({(k + 1) / (last - t0):.0f} ticks/s)')
+            scheduled = t0 + k * Ts
+            if realtime:
+                self.sleep_until(scheduled)
+            started = time.monotonic()
+            q_prev = self.step(k, q_prev, realtime)
+            self.stats.tick(scheduled if realtime else started, started, time.monotonic())
+            if started - last >= self.g.progress_every:
+                last = started
+                self.get_logger().info(f'tick {k + 1}/{N} ({(k + 1) / (started - t0):.0f} ticks/s)')
         self.publish_tick(N, pl.measure(self.state, self.rng, self.p), q_prev)
+        self.publish_diagnostics(N)
         wall = time.monotonic() - t0
-        self.event('run_complete', ticks=N, wall_time=wall, ticks_per_second=N / wall if wall > 0 else None)
-        self.get_logger().info(f'run complete: {N} ticks in {wall:.2f} s ({N / wall:.0f} ticks/s)')
+        servo = self.stats.summary() if realtime else {}
+        self.event('run_complete', ticks=N, wall_time=wall, ticks_per_second=N / wall if wall > 0 else None,
+                   mode=self.g.mode, servo=servo, cabinet=self.cabinet.status())
+        self.get_logger().info(f'run complete: {N} ticks in {wall:.2f} s ({N / wall:.0f} ticks/s)'
+                               + (f', servo {servo}' if realtime else ''))
         self.finish()
+
+    def sleep_until(self, deadline: float) -> None:
+        """Sleep to the tick's scheduled start (the last ~0.2 ms by polling, for a steady period)."""
+        left = deadline - time.monotonic()
+        if left > 3e-4:
+            time.sleep(left - 2e-4)
+        while time.monotonic() < deadline:
+            pass
 
 
 def main() -> None:

@@ -34,6 +34,10 @@ class GraphOptions:
     graph.peers           string array, the nodes the plant waits for before tick 0
     graph.progress_every  float [s of wall time] between progress lines of the plant
     graph.timeout         float [s of wall time] a node waits for a peer's message before giving up
+    graph.mode            'lockstep' (default: the plant waits for each command, reproducible bit for bit) or
+                          'realtime' (the plant runs on the wall clock and applies the newest command)
+    graph.publish_every   int, real time: /joint_states every this many servo ticks
+    graph.diagnostics_every  int, /diagnostics every this many ticks
     graph.clock_every     int, the plant publishes /clock every this many ticks (and at the last one).
                           Lock-step logic never reads a clock — ticks come from message stamps — so /clock only
                           drives the nodes' ROS time (logging, timers); every /clock message wakes every
@@ -45,6 +49,9 @@ class GraphOptions:
     progress_every: float = 2.0
     timeout: float = 30.0
     clock_every: int = 10
+    mode: str = 'lockstep'
+    publish_every: int = 1
+    diagnostics_every: int = 1000
 
     @classmethod
     def read(cls, flat: Flat) -> 'GraphOptions':
@@ -54,9 +61,13 @@ class GraphOptions:
             raise ConfigError(f"{flat.where('graph.peers')}: expected a list of node names, got {peers!r}")
         opts = cls(r.get('graph.recorder', d.recorder, bool), tuple(peers),
                    r.get('graph.progress_every', d.progress_every), r.get('graph.timeout', d.timeout),
-                   r.get('graph.clock_every', d.clock_every, int))
-        if opts.clock_every < 1 or opts.timeout <= 0:
-            raise ConfigError(f'{flat.node}: graph.clock_every ≥ 1 and graph.timeout > 0 required')
+                   r.get('graph.clock_every', d.clock_every, int), r.get('graph.mode', d.mode, str),
+                   r.get('graph.publish_every', d.publish_every, int),
+                   r.get('graph.diagnostics_every', d.diagnostics_every, int))
+        for key in ('clock_every', 'publish_every', 'diagnostics_every'):
+            r.require(f'graph.{key}', getattr(opts, key) >= 1, 'an integer ≥ 1', getattr(opts, key))
+        r.require('graph.timeout', opts.timeout > 0, 'a time > 0 [s]', opts.timeout)
+        r.require('graph.mode', opts.mode in ('lockstep', 'realtime'), "'lockstep' or 'realtime'", opts.mode)
         unknown = [k for k in flat.values if k.startswith('graph.') and k not in r.used | {'graph.peers'}]
         if unknown:
             raise ConfigError(f'{flat.where(unknown[0])}: unknown parameter')
@@ -115,6 +126,16 @@ class GraphNode(Node):
             elif time.monotonic() > deadline:
                 raise TimeoutError(f'{self.get_name()}: nothing received for {timeout:.0f} s while waiting for {what}')
             self.executor_.spin_once(timeout_sec=0.05)
+
+    def wait_for(self, done: Callable[[], bool], seconds: float) -> bool:
+        """Process callbacks until ``done()`` or ``seconds`` of wall time passed; returns ``done()``."""
+        deadline = time.monotonic() + seconds
+        while not done():
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return False
+            self.executor_.spin_once(timeout_sec=min(left, 0.05))
+        return True
 
     def wait_for_subscribers(self, publishers: dict, expected: int, timeout: float | None = None) -> None:
         """Block until every publisher in ``publishers`` (topic → publisher) has ``expected`` subscribers."""

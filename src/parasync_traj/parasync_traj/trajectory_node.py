@@ -71,7 +71,10 @@ class TrajectoryNode(graph.GraphNode):
             self.next_chunk += 1
 
     def run(self) -> None:
-        self.wait_for_subscribers(self.pubs, 1 + self.with_recorder)
+        # /reference/joint feeds the controller and the plant's following-error check, /reference/task the
+        # controller's dynamics compensation; the recorder takes both
+        self.wait_for_subscribers({topics.REFERENCE_JOINT: self.pubs[topics.REFERENCE_JOINT]}, 2 + self.with_recorder)
+        self.wait_for_subscribers({topics.REFERENCE_TASK: self.pubs[topics.REFERENCE_TASK]}, 1 + self.with_recorder)
         if self.with_recorder:
             self.wait_for_recorder(list(self.pubs))
         self.stream()
