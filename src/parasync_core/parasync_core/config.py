@@ -151,8 +151,18 @@ class Reader:
 
 
 # Keys the numerics do not use: rclpy's use_sim_time and the graph.* keys only the nodes read (handshake,
-# progress); the in-process runner reads the same files and skips them.
-SHARED_KEYS_IGNORED_BY_NODES = ('use_sim_time', 'graph.')
+# progress); the in-process runner reads the same files and skips them. ``scenario`` is a label (the plant
+# reports it in run_info, the report groups runs by it).
+SHARED_KEYS_IGNORED_BY_NODES = ('use_sim_time', 'graph.', 'scenario')
+#: The shared ``platform`` key: which rig the files describe, and its number of joints.
+PLATFORMS = {'tapmp': 3, 'par4': 4}
+
+
+def platform_of(r: Reader) -> str:
+    """The shared ``platform`` key (default 'tapmp'): 'par4' hands the builders on to parasync_core.par4.params."""
+    p = r.get('platform', 'tapmp', str)
+    r.require('platform', p in PLATFORMS, f'one of {tuple(PLATFORMS)}', p)
+    return p
 
 
 def servo_period(r: Reader) -> float:
@@ -222,7 +232,8 @@ def faults_from(r: Reader, n: int) -> tuple[Fault, ...]:
 def safety_from(r: Reader, n: int) -> SafetyParams:
     """``safety.*`` and ``dac.*`` keys (all optional: the defaults check nothing)."""
     d = SafetyParams()
-    vec = lambda key, default: tuple(r.vector(key, n, default, finite=False))  # noqa: E731
+    # the defaults are the same for every motor: broadcast the first one to any number of joints
+    vec = lambda key, default: tuple(r.vector(key, n, default[0], finite=False))  # noqa: E731
     p = SafetyParams(
         following_warning=vec('safety.following_warning', d.following_warning),
         following_fatal=vec('safety.following_fatal', d.following_fatal),
@@ -258,6 +269,7 @@ class PlantSetup:
     duration: float
     trajectory: CircleSine
     safety: SafetyParams = SafetyParams()
+    scenario: str = ''      # the shared ``scenario`` label (e.g. the case study), reported in run_info
 
     @property
     def ticks(self) -> int:
@@ -266,6 +278,10 @@ class PlantSetup:
 
 def plant_from(flat: Flat) -> PlantSetup:
     r = Reader(flat, SHARED_KEYS_IGNORED_BY_NODES)
+    scenario = r.get('scenario', '', str)
+    if platform_of(r) == 'par4':
+        from .par4.params import plant_from as par4_plant
+        return par4_plant(r, scenario)
     inf3 = [np.inf] * 3
     params = PlantParams(
         body=body_from(r, 'body'),
@@ -295,7 +311,7 @@ def plant_from(flat: Flat) -> PlantSetup:
         v = np.asarray(getattr(params, key))
         r.require(key, bool(np.all(np.isfinite(v)) and np.all(v >= 0)), 'finite numbers ≥ 0', getattr(params, key))
     setup = PlantSetup(params, r.get('seed', 0, int), start, duration(r), trajectory_from(r),
-                       safety_from(r, params.n_joints))
+                       safety_from(r, params.n_joints), scenario)
     r.check_unknown()
     return setup
 
@@ -311,6 +327,8 @@ class ReferenceSetup:
     L1: float               # m, platform width the cabinet's inverse kinematics uses (eq. 2)
     chunk_points: int       # reference points per message
     lead_chunks: int        # chunks kept published ahead of the plant's clock
+    platform: str = 'tapmp'
+    geometry: Any = None    # the Par4's nominal geometry (parasync_core.par4.kinematics.Par4Geometry)
 
     @property
     def ticks(self) -> int:
@@ -319,6 +337,11 @@ class ReferenceSetup:
 
 def reference_from(flat: Flat) -> ReferenceSetup:
     r = Reader(flat, SHARED_KEYS_IGNORED_BY_NODES)
+    if platform_of(r) == 'par4':
+        from .par4.params import reference_from as par4_reference
+        setup = par4_reference(r)
+        r.check_unknown()
+        return setup
     setup = ReferenceSetup(trajectory_from(r), servo_period(r), duration(r), r.get('L1', 0.09),
                            r.get('chunk_points', 500, int), r.get('lead_chunks', 4, int))
     r.require('chunk_points', setup.chunk_points >= 1, 'an integer ≥ 1', setup.chunk_points)
@@ -349,14 +372,20 @@ def _gains(r: Reader, law: str, n: int) -> dict[str, np.ndarray]:
     return {k: r.vector(g + k, n, positive=k != 'K_T1') for k in names}
 
 
-def controller_from(flat: Flat, n: int = 3) -> ControllerSetup:
+def controller_from(flat: Flat, n: int | None = None) -> ControllerSetup:
     r = Reader(flat, SHARED_KEYS_IGNORED_BY_NODES + ('gains.', 'trajectory.', 'duration'))
+    platform = platform_of(r)
+    n = n or PLATFORMS[platform]
     law = r.get('law', None, str)
     if law not in LAWS:
         raise ConfigError(f"{flat.where('law')}: expected one of {LAWS}, got {law!r}")
-    parts = {'gains': _gains(r, law, n), 'model': body_from(r, 'model'),
-             'model_form': model_form(r, 'model_form', 'eq13'),
+    parts = {'gains': _gains(r, law, n),
              'command_limit': r.vector('command_limit', n, [np.inf] * n, positive=True, finite=False)}
+    if platform == 'par4':
+        from .par4.params import controller_parts
+        parts.update(controller_parts(r, law, parts['gains']))
+    else:
+        parts.update(model=body_from(r, 'model'), model_form=model_form(r, 'model_form', 'eq13'))
     setup = ControllerSetup(law, servo_period(r), parts)
     r.check_unknown()
     for key in flat.values:  # gains of other laws may sit in the file; those of this law must all be known

@@ -10,6 +10,10 @@ One servo tick k (period Ts):
    d = command_delay ticks of computation/transport delay, zero before the first command arrives), held
    constant (zero-order hold) while RK4 integrates M(x) ẍ + C ẋ + G = Jᵀ (f + f_friction) over [t_k, t_(k+1)]
    in ``substeps`` equal steps; motor friction f_friction = −c_v q̇ − F_c tanh(q̇ / v_s) (smooth sign).
+
+``initial_state``, ``measure`` and ``transition`` are the entry points of every platform: parameters of the
+Par4-like robot (:class:`parasync_core.par4.plant.Par4PlantParams`, ``platform == 'par4'``) are handed on to
+:mod:`parasync_core.par4.plant`, so runner and plant node stay platform-generic.
 """
 from __future__ import annotations
 
@@ -39,9 +43,21 @@ class PlantParams:
     noise_std: float = 0.0                     # Gaussian position noise before quantization [m]
     command_delay: int = 0                     # d, ticks between a command and its application
 
+    platform = 'tapmp'
+
     @property
     def n_joints(self) -> int:
         return 3
+
+    @property
+    def L1(self) -> float:
+        """Platform width [m] (reported in run_info)."""
+        return self.body.L1
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Amplifier saturation per motor [N]."""
+        return np.asarray(self.force_limit, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -76,8 +92,16 @@ class Drive:
         return force if self.efficiency is None else self.efficiency * force
 
 
+def _par4():
+    """The Par4 plant module (imported on use: it builds on :class:`Drive` of this module)."""
+    from .par4 import plant
+    return plant
+
+
 def initial_state(params: PlantParams, x0: np.ndarray, xd0: np.ndarray | None = None) -> PlantState:
     """At rest (``xd0`` None) or moving at ``xd0``; no pending command, zero force applied."""
+    if params.platform == 'par4':
+        return _par4().initial_state(params, x0, xd0)
     n = params.n_joints
     xd0 = np.zeros(3) if xd0 is None else np.asarray(xd0, dtype=float)
     pending = tuple(np.zeros(n) for _ in range(params.command_delay))
@@ -86,6 +110,8 @@ def initial_state(params: PlantParams, x0: np.ndarray, xd0: np.ndarray | None = 
 
 def measure(state: PlantState, rng: np.random.Generator, params: PlantParams) -> np.ndarray:
     """Encoder reading of the three motors [m]: noise, then quantization to the grating LSB."""
+    if params.platform == 'par4':
+        return _par4().measure(state, rng, params)
     q = kin.inverse(state.x, params.body.L1)
     if params.noise_std > 0.0:
         q = q + rng.normal(0.0, params.noise_std, q.shape)
@@ -128,6 +154,8 @@ def transition(state: PlantState, command: np.ndarray, params: PlantParams, driv
     ``drive`` (from the cabinet) changes what the amplifiers produce; None is the plain, healthy rig.
     ``applied`` is the amplifier output; a load is external and not part of it.
     """
+    if params.platform == 'par4':
+        return _par4().transition(state, command, params, drive)
     queue = state.pending + (np.asarray(command, dtype=float),)
     force = motor_force(queue[0], params)
     damping = None

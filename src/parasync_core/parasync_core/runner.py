@@ -11,6 +11,7 @@ from . import plant as pl
 from .cabinet import Cabinet
 from .config import ReferenceSetup, RunConfig, build_controller, load_run
 from .control.controller import Reference
+from .par4 import kinematics as par4_kin
 from .tapmp import kinematics as kin
 from .timeseries import TimeSeries
 
@@ -20,7 +21,10 @@ def reference_arrays(ref: ReferenceSetup) -> dict[str, np.ndarray]:
     node streams exactly these arrays, so graph and in-process runs track identical numbers."""
     t = np.arange(ref.ticks) * ref.servo_period
     x, xd, xdd = ref.trajectory.sample(t)
-    q, qd, qdd = kin.joint_reference(x, xd, xdd, ref.L1)
+    if ref.platform == 'par4':
+        q, qd, qdd = par4_kin.joint_motion(x, xd, xdd, ref.geometry)
+    else:
+        q, qd, qdd = kin.joint_reference(x, xd, xdd, ref.L1)
     return {'t': t, 'x': x, 'xd': xd, 'xdd': xdd, 'q': q, 'qd': qd, 'qdd': qdd}
 
 
@@ -50,7 +54,9 @@ def run(cfg: RunConfig) -> TimeSeries:
         applied[k] = state.applied
     return TimeSeries(ref['t'], q_meas, ref['q'], ref['qd'], ref['qdd'], ref['x'], ref['xd'], ref['xdd'],
                       command, applied, x_true,
-                      meta={'law': cfg.controller.law, 'sources': list(cfg.sources), 'L1': p.body.L1,
+                      meta={'law': cfg.controller.law, 'sources': list(cfg.sources), 'L1': p.L1,
+                            'platform': p.platform, 'scenario': cfg.plant.scenario,
+                            'effort_limit': p.effort_limit.tolist(),
                             'servo_period': p.servo_period, 'source': 'in-process',
                             'events': cab.events, 'cabinet': cab.status()})
 

@@ -57,6 +57,16 @@ class TapmpDynamicsCompensation:
         return self.K_T * dyn.feedforward(x, xd, s.xd_ref, s.xdd_ref, self.params, self.model)
 
 
+def tde_condition(M: np.ndarray, M_bar: np.ndarray) -> float:
+    """‖I − M⁻¹ M̄‖₂ (001 eq. 25, the stability condition of Hsia and Gao [37]; the TDE needs it < 1).
+
+    Eq. 25 as printed reads ‖I − M⁻¹M‖, which is 0 for any M: the bar of M̄ is lost, restored here. ``M`` is
+    the robot's joint-space inertia in command units (command per rad/s² or m/s²), ``M_bar`` the diagonal of M̄;
+    the norm is the spectral norm (largest singular value).
+    """
+    return float(np.linalg.norm(np.eye(len(M_bar)) - np.linalg.solve(M, np.diag(M_bar)), 2))
+
+
 class TimeDelayEstimation:
     """u_comp = M̄ q̈_d + N̂,  N̂ = τ_(t−L) − M̄ q̈_(t−L)  with L = Ts (001 eq. 19, 22).
 

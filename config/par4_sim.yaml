@@ -1,0 +1,96 @@
+# ParaSync: the Par4-like 4-DOF parallel robot of 001 (Tran et al., Machines 2023) on its STM32 cabinet, 200 Hz.
+# A ROS 2 parameter file, like tapmp_sim.yaml: the same file configures the in-process runner (parasync-sim) and
+# the nodes. SI units inside (m, rad, N·m, s); the command is the amplifier's analog input in volts.
+# Add a case (config/par4/case{1,2,3}.yaml) and a law (config/laws/{pd,spd,spd_tde}.yaml), e.g.
+#   scripts/run_experiment.sh config/par4_sim.yaml config/par4/case3.yaml config/laws/spd_tde.yaml
+# Every assumed number is explained in README "The 4-DOF robot".
+/**:
+  ros__parameters:
+    use_sim_time: true
+    platform: par4
+    scenario: case1               # label reported in run_info; the report groups runs by it
+    servo_period: 0.005           # s (001 Section 4.2: sampling time 0.005 s)
+    duration: 40.0                # s (001 Section 4.2: execution time 40 s)
+    geometry:                     # Table 1 [m]
+      L1: 0.181                   # active arm
+      L2: 0.498                   # passive arm (forearm)
+      r: 0.1365                   # base radius
+      d: 0.080                    # platform length
+      h: 0.080                    # parallelogram bars
+      hi: [0.0207, 0.0207, 0.0207, 0.0207]
+      di: [0.0207, 0.0207, 0.0207, 0.0207]
+    trajectory:                   # expression 38 is missing: a horizontal circle, README
+      center: [0.0, -0.04, -0.5]  # m (X, Y, Z); Y = −h/2 centres the four ball pairs on the base axis
+      radius: 0.1                 # m (100 mm)
+      angular_frequency: 0.6283185307179586   # rad/s (0.2π)
+      phase_deg: 0.0              # X = cX + r cos(ωt + φ), Y = cY + r sin(ωt + φ)
+      theta_deg: 0.0              # platform angle θ, constant
+    graph:
+      recorder: true
+      timeout: 30.0
+
+plant:
+  ros__parameters:
+    body:                         # assumed (001 gives no masses): parasync_core/par4/dynamics.py
+      arm_mass: 0.7               # kg, aluminium upper arm with hub and elbow fitting
+      arm_com: 0.09               # m from the motor axis
+      arm_inertia: 8.0e-3         # kg·m² about the motor axis (without motor and gear)
+      forearm_mass: 0.2           # kg per chain: two carbon rods, four ball joints, springs
+      elbow_fraction: 0.5         # share of the forearm lumped at the elbow (rest at the platform)
+      plate_mass: 0.8             # kg, plastic travelling plate, parallelogram, end effector
+      plate_inertia: 1.0e-3       # kg·m² for θ
+      payload: 0.0                # kg at the platform (case study 2: 2.0)
+      g: 9.81
+    drive:                        # MR-JE-40A (torque mode) + HG-KN43 400 W + 1:25 gear
+      gear_ratio: 25.0
+      rotor_inertia: 0.371e-4     # kg·m², HG-KN43 catalogue
+      gear_inertia: 0.06e-4       # kg·m² at the gear input (assumed)
+      torque_per_volt: 0.475      # N·m at the motor per V: ±8 V = 3.8 N·m maximum torque (PC13 = 100 %)
+      torque_limit: 3.8           # N·m at the motor, amplifier saturation (= 95 N·m at the arm)
+      counts_per_rev: 16000.0     # encoder counts per motor turn (4000 pulses/rev output ×4)
+    viscous: [4.0, 4.0, 4.0, 4.0]     # N·m·s/rad at the arm, gear + motor (keeps SPD–TDE stable: README "Hazard")
+    coulomb: [1.0, 1.0, 1.0, 1.0]     # N·m at the arm (gear no-load torque 0.04 N·m × 25)
+    coulomb_velocity: 0.05        # rad/s, smooth sign tanh(q̇ / v_s)
+    command_delay: [0, 0, 0, 0]   # ticks; [0, 0, 1, 1] adds the CAN hop to the slave board's joints 3–4
+    substeps: 2                   # RK4 steps per servo period
+    start: on_trajectory
+    seed: 1
+    safety:                       # the cabinet (README "Cabinet safety"), in rad at the arm
+      following_warning: [0.0087, 0.0087, 0.0087, 0.0087]   # 0.5°
+      following_fatal: [0.0873, 0.0873, 0.0873, 0.0873]     # 5°: amplifiers off (an unstable run trips)
+      soft_min: [-0.5, -0.5, -0.5, -0.5]                    # rad
+      soft_max: [1.4, 1.4, 1.4, 1.4]
+      watchdog_ticks: 2           # no valid command for 10 ms → amplifiers off
+      disabled: brake
+      brake_damping: [20.0, 20.0, 20.0, 20.0]               # N·m·s/rad at the arm (dynamic braking)
+
+controller:
+  ros__parameters:
+    law: spd_tde                  # pd | spd | spd_tde (config/laws/*.yaml)
+    command_limit: [8.0, 8.0, 8.0, 8.0]   # V: the amplifier's analog torque input range (TDE sees the clipped value)
+    model:                        # the controller's nominal robot (CAD values, no payload): eq. 25 check
+      body: {arm_mass: 0.7, arm_com: 0.09, arm_inertia: 8.0e-3, forearm_mass: 0.2, elbow_fraction: 0.5,
+             plate_mass: 0.8, plate_inertia: 1.0e-3, payload: 0.0, g: 9.81}
+      drive: {gear_ratio: 25.0, rotor_inertia: 0.371e-4, gear_inertia: 0.06e-4, torque_per_volt: 0.475}
+    gains:                        # Table 2, read in V per rad of arm angle (README "Units")
+      pd:
+        kp: [55.0, 55.0, 53.5, 40.0]          # K_P1 [V/rad]
+        kd: [0.5, 0.5, 0.45, 0.25]            # K_D1 [V·s/rad]
+      spd:                        # Table 2's SPD row is empty: K_P2 = K_P1, K_D2 = K_D1, β₂ by Remark 3 (README)
+        kp: [55.0, 55.0, 53.5, 40.0]
+        kd: [0.5, 0.5, 0.45, 0.25]
+        beta: [0.2, 0.2, 0.2, 0.2]
+      spd_tde:
+        kp_star: [4200.0, 4200.0, 4150.0, 4100.0]   # K_P* [1/s²]
+        kd_star: [400.0, 400.0, 395.0, 390.0]       # K_D* [1/s]
+        beta_star: [0.15, 0.15, 0.15, 0.15]         # β*
+        M_bar: [0.0006, 0.0006, 0.0006, 0.0006]     # M̄ [V·s²/rad]; L = Ts = 0.005 s
+
+trajectory:
+  ros__parameters:
+    chunk_points: 200             # reference points per message (1 s)
+    lead_chunks: 4
+
+recorder:
+  ros__parameters:
+    output: bags/run.mcap
