@@ -80,7 +80,7 @@ def test_exported_bag_has_graph_topics_stamps_and_events(bags):
     n_chunks = -(-N // CHUNK)
     assert info.counts == {tp.CLOCK: N, tp.JOINT_STATES: N, tp.JOINT_COMMANDS: N, tp.REFERENCE_JOINT: n_chunks,
                            tp.REFERENCE_TASK: n_chunks, tp.EVENTS: 6}
-    assert info.types == tp.TYPES
+    assert info.types == {t: m for t, m in tp.TYPES.items() if t != tp.DIAGNOSTICS}  # no live status offline
     tick = tp.tick_ns(TS)
     js, ref, events = [], [], []
     for topic, _, log_ns, msg in bag_reader.read_messages(paths['apd_dc']):

@@ -455,6 +455,16 @@ def _reference(msgs: list[bytes], tick: int) -> dict | None:
         raise AnalysisError(f'trajectory points of different lengths: {e}') from None
 
 
+#: Graph protocol events; everything else the plant announces is the cabinet's (faults, trips, warnings, …).
+PROTOCOL_EVENTS = ('ready', 'recorder_ready', 'recorder_matched', 'run_info', 'controller_info', 'published',
+                   'run_complete')
+
+
+def cabinet_events(events: list[dict]) -> list[dict]:
+    """The cabinet's and the operator's events (faults, trips, e-stop, parameter changes), in order."""
+    return [e for e in events if e.get('event') not in PROTOCOL_EVENTS]
+
+
 def load_run(path: str | Path) -> TimeSeries:
     """Rebuild a run's per-tick arrays from a bag (graph-recorded or exported); see the module docstring.
 
@@ -561,7 +571,8 @@ def load_run(path: str | Path) -> TimeSeries:
             'ticks': N_declared, 'truncated': truncated, 'run_complete': complete is not None,
             'counts': counts, 'bag_counts': dict(getattr(info, 'counts', None) or {}),
             'has_task_reference': ref_t is not None, 'alignment': alignment, 'warnings': warnings,
-            'path': str(path), 'source': 'bag'}
+            'path': str(path), 'source': 'bag', 'mode': run_info.get('mode', 'lockstep'),
+            'servo': (complete or {}).get('servo') or {}, 'cabinet_events': cabinet_events(events)}
     return TimeSeries(used * Ts, q_meas, q_ref, qd_ref, qdd_ref, x_ref, xd_ref, xdd_ref, command, applied,
                       np.full((used.size, 3), np.nan), meta=meta)
 
@@ -582,7 +593,9 @@ def analyse_timeseries(ts: TimeSeries, series: bool = False) -> dict:
     Ts = float(ts.meta['servo_period'])
     out.update({'law': ts.meta.get('law', 'unknown'), 'ticks': int(len(ts.t)), 'duration': len(ts.t) * Ts,
                 'servo_period': Ts, 'path': ts.meta.get('path'), 'truncated': ts.meta.get('truncated', False),
-                'warnings': list(ts.meta.get('warnings', [])), 'alignment': ts.meta.get('alignment', {})})
+                'warnings': list(ts.meta.get('warnings', [])), 'alignment': ts.meta.get('alignment', {}),
+                'mode': ts.meta.get('mode', 'lockstep'), 'servo': ts.meta.get('servo', {}),
+                'cabinet_events': ts.meta.get('cabinet_events', ts.meta.get('events', []))})
     if series:
         out['series'] = err
     return out

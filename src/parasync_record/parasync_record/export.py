@@ -15,7 +15,8 @@ What is written, per tick k = 0 … N−1 of the TimeSeries (N = ``len(ts.t)``):
                   velocity are empty
 /reference/joint  JointTrajectory chunks of ``chunk_size`` points: header.stamp = t of the first point,
 /reference/task   point j at time_from_start = j · Ts; joint names q1…qn / task names X, Z, B
-/parasync/events  run_info, controller_info (t = 0); one ``published`` per node and run_complete (at t_(N−1))
+/parasync/events  run_info, controller_info (t = 0); the cabinet's events (``ts.meta['events']``) at their ticks;
+                  one ``published`` per node and run_complete (at t_(N−1))
 
 **The final tick.** The graph's plant also publishes /joint_states at tick N: the reading after the last
 command, whose effort is applied[N−1]. A TimeSeries has no measurement at t_N (``q_meas`` stops at N−1), and
@@ -110,13 +111,20 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
     bag = BagWriter(path)
     try:
         for topic, msgtype in tp.TYPES.items():
+            if topic == tp.DIAGNOSTICS:  # live cabinet status: the in-process runner has none to export
+                continue
             bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
         run_info = {'event': 'run_info', 'node': 'plant', 'servo_period': Ts, 'ticks': N, 'n_joints': n,
                     'L1': L1, 'platform': platform, 'sources': sources}
         bag.write_message(tp.EVENTS, _event(**run_info), 0)
         bag.write_message(tp.EVENTS, _event(event='controller_info', node='controller', law=law), 0)
+        cabinet = {}
+        for e in ts.meta.get('events', []):  # the cabinet's events, at their ticks, as the plant node sends them
+            cabinet.setdefault(e['tick'], []).append(e)
         for k in range(N):
             ns = k * tick
+            for e in cabinet.get(k, []):
+                bag.write_message(tp.EVENTS, _event(node='plant', **e), ns)
             if k % chunk_size == 0:  # the trajectory node streams each chunk ahead of its first tick
                 bag.write_message(tp.REFERENCE_JOINT, next(joint_chunks)[1], ns)
                 bag.write_message(tp.REFERENCE_TASK, next(task_chunks)[1], ns)

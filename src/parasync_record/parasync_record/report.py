@@ -209,7 +209,7 @@ def _display(group: str, values: dict) -> dict:
 def _json_run(r: Run) -> dict:
     s = r.summary
     d = {k: s.get(k) for k in ('law', 'path', 'ticks', 'duration', 'servo_period', 'truncated', 'warnings',
-                               'alignment')}
+                               'alignment', 'mode', 'servo', 'cabinet_events')}
     d['label'] = r.label
     d['metrics_si'] = {g: s[g] for g in GROUPS if s.get(g)}
     d['metrics_display'] = {g: _display(g, s[g]) for g in GROUPS if s.get(g)}
@@ -256,6 +256,26 @@ def _csv_rows(runs: list[Run], reds: list[dict], base: Run) -> list[list]:
 
 # ------------------------------------------------------------------------------------------------------ main
 
+def cabinet_markdown(rs: list[Run]) -> list[str]:
+    """Servo-loop statistics of real-time runs and every cabinet event (faults, trips, e-stops, gain changes)."""
+    md: list[str] = []
+    servo = [(r.label, r.summary.get('servo')) for r in rs if r.summary.get('servo')]
+    if servo:
+        md += ['', '## Servo loop (real-time runs)', '',
+               '| Run | Ticks | Overruns | Late commands | Missed commands | Jitter mean [µs] | Jitter max [µs] | '
+               'Longest tick [µs] |', '|---|---:|---:|---:|---:|---:|---:|---:|']
+        md += [f"| {lab} | {s['ticks']} | {s['overruns']} | {s['late_commands']} | {s['missed_commands']} | "
+               f"{s['jitter_mean_us']:.1f} | {s['jitter_max_us']:.1f} | {s['busy_max_us']:.1f} |" for lab, s in servo]
+    events = [(r.label, e) for r in rs for e in r.summary.get('cabinet_events') or []]
+    if events:
+        md += ['', '## Cabinet events', '', '| Run | Tick | t [s] | Event | Details |', '|---|---:|---:|---|---|']
+        for lab, e in events:
+            details = ', '.join(f'{k}={v}' for k, v in e.items() if k not in ('tick', 't', 'event', 'node'))
+            md.append(f"| {lab} | {e.get('tick', '')} | {e.get('t', float('nan')):.4f} | {e.get('event')} | "
+                      f'{details} |')
+    return md
+
+
 def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True) -> dict[str, Any]:
     """Write report.md, summary.json, summary.csv and (for runs with series) the figures into ``out_dir``.
 
@@ -288,6 +308,7 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
         s = r.summary
         md.append(f"| {r.label} | {r.law} | {s.get('path') or '—'} | {s.get('ticks')} | {s.get('servo_period'):g} | "
                   f"{s.get('duration'):g} | {'yes' if s.get('truncated') else 'no'} |")
+    md += cabinet_markdown(rs)
     warns = [(r.label, w) for r in rs for w in r.summary.get('warnings', [])]
     if warns:
         md += ['', '## Warnings', ''] + [f'- {lab}: {w}' for lab, w in warns]
