@@ -102,7 +102,7 @@ class ControllerNode(graph.GraphNode):
         self.spin_until(lambda: self.buffer.get(0, self.need_task) is not None, 'the reference for tick 0')
         self.event('ready', law=self.setup.law)
         self.event('controller_info', law=self.setup.law, servo_period=self.setup.servo_period,
-                   sources=params.params_files(sys.argv))
+                   command_limit=self.setup.command_limit, sources=params.params_files(sys.argv))
         self.spin_until(lambda: self.seen('run_complete', 'plant'), 'the end of the run')
         self.finish()
 

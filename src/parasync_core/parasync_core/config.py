@@ -362,6 +362,11 @@ class ControllerSetup:
     servo_period: float
     parts: dict[str, Any]
 
+    @property
+    def command_limit(self) -> list[float | None]:
+        """The command limit per joint as JSON values (None: unlimited), for controller_info and the analysis."""
+        return [float(v) if np.isfinite(v) else None for v in self.parts['command_limit']]
+
 
 def _gains(r: Reader, law: str, n: int) -> dict[str, np.ndarray]:
     """The gains of ``law``: n finite values each, positive except K_T1 (eq. 38 allows switching it off)."""

@@ -59,3 +59,25 @@ def summary(err: ErrorSeries) -> dict[str, dict[str, list[float]]]:
         groups['task'] = err.task
     return {g: {'std': std(a).tolist(), 'mae': mae(a).tolist(), 'rmse': rmse(a).tolist()}
             for g, a in groups.items()}
+
+
+#: |e| beyond which a run counts as diverged, per platform (SI: 1 mm on the TAPMP, 5° on the Par4)
+DIVERGENCE = {'tapmp': 1e-3, 'par4': float(np.deg2rad(5.0))}
+
+
+def health(tracking: np.ndarray, command: np.ndarray, command_limit: list | None, platform: str) -> dict:
+    """Whether a run stayed sane, never silently: ``diverged`` (a non-finite error, or |e| above
+    :data:`DIVERGENCE` anywhere), ``max_abs_error`` per joint [SI], ``saturation`` per joint = fraction of ticks
+    whose command sits at the controller's limit (None limits: unknown, NaN fractions), ``saturation_total``."""
+    e, u = np.asarray(tracking, dtype=float), np.asarray(command, dtype=float)
+    with np.errstate(invalid='ignore'):
+        worst = np.max(np.where(np.isfinite(e), np.abs(e), np.inf), axis=0) if e.size else np.zeros(e.shape[1:])
+    diverged = bool(np.any(worst > DIVERGENCE.get(platform, np.inf)))
+    if command_limit is None:
+        sat = np.full(u.shape[1:], np.nan)
+    else:
+        lim = np.array([np.inf if v is None else v for v in command_limit], dtype=float)
+        with np.errstate(invalid='ignore'):
+            sat = np.mean(np.abs(u) >= lim * (1.0 - 1e-12), axis=0)
+    return {'diverged': diverged, 'max_abs_error': worst.tolist(), 'saturation': sat.tolist(),
+            'saturation_total': float(np.mean(sat))}

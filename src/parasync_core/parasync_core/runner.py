@@ -56,7 +56,7 @@ def run(cfg: RunConfig) -> TimeSeries:
                       command, applied, x_true,
                       meta={'law': cfg.controller.law, 'sources': list(cfg.sources), 'L1': p.L1,
                             'platform': p.platform, 'scenario': cfg.plant.scenario,
-                            'effort_limit': p.effort_limit.tolist(),
+                            'effort_limit': p.effort_limit.tolist(), 'command_limit': cfg.controller.command_limit,
                             'servo_period': p.servo_period, 'source': 'in-process',
                             'events': cab.events, 'cabinet': cab.status()})
 

@@ -41,6 +41,8 @@ TYPES: dict[str, str] = {
 }
 
 TASK_AXES = ('X', 'Z', 'B')
+#: task coordinates per platform, the joint names of /reference/task (Par4: pose P = (X, Y, Z, θ), 001 eq. 4)
+TASK_AXES_OF = {'tapmp': TASK_AXES, 'par4': ('X', 'Y', 'Z', 'theta')}
 
 
 @dataclass(frozen=True)

@@ -189,7 +189,8 @@ class PlantNode(graph.GraphNode):
             self.wait_for_recorder([topics.CLOCK, topics.JOINT_STATES, topics.JOINT_COMMANDS,
                                     topics.REFERENCE_JOINT, topics.REFERENCE_TASK, topics.DIAGNOSTICS])
         self.event('run_info', servo_period=self.p.servo_period, ticks=self.setup.ticks, n_joints=self.p.n_joints,
-                   L1=self.p.body.L1, platform='tapmp', seed=self.setup.seed, mode=self.g.mode,
+                   L1=self.p.L1, platform=self.p.platform, scenario=self.setup.scenario,
+                   effort_limit=self.p.effort_limit.tolist(), seed=self.setup.seed, mode=self.g.mode,
                    sources=params.params_files(sys.argv))
 
     def run(self) -> None:

@@ -545,7 +545,7 @@ def load_run(path: str | Path) -> TimeSeries:
         rows = rt_i[p]
         x_ref, xd_ref, xdd_ref = ref_t['p'][rows], ref_t['v'][rows], ref_t['a'][rows]
     else:
-        x_ref = xd_ref = xdd_ref = np.full((used.size, 3), np.nan)
+        x_ref = xd_ref = xdd_ref = np.full((used.size, len(tp.TASK_AXES_OF.get(run_info.get('platform'), 'XZB'))), np.nan)
         warnings.append(f'no {tp.REFERENCE_TASK}: task-space errors not available')
     cmd_u, cmd_i = _unique_first(cmd_k)
     p, ok = _lookup(cmd_u, used)
@@ -568,20 +568,31 @@ def load_run(path: str | Path) -> TimeSeries:
 
     meta = {'law': ctrl_info.get('law', 'unknown'), 'L1': run_info.get('L1'), 'servo_period': Ts,
             'sources': list(run_info.get('sources', [])), 'platform': run_info.get('platform'),
+            'scenario': run_info.get('scenario', ''), 'command_limit': ctrl_info.get('command_limit'),
             'ticks': N_declared, 'truncated': truncated, 'run_complete': complete is not None,
             'counts': counts, 'bag_counts': dict(getattr(info, 'counts', None) or {}),
             'has_task_reference': ref_t is not None, 'alignment': alignment, 'warnings': warnings,
             'path': str(path), 'source': 'bag', 'mode': run_info.get('mode', 'lockstep'),
             'servo': (complete or {}).get('servo') or {}, 'cabinet_events': cabinet_events(events)}
     return TimeSeries(used * Ts, q_meas, q_ref, qd_ref, qdd_ref, x_ref, xd_ref, xdd_ref, command, applied,
-                      np.full((used.size, 3), np.nan), meta=meta)
+                      np.full(x_ref.shape, np.nan), meta=meta)
 
 
 # ------------------------------------------------------------------------------------------------------ metrics
 
+def platform_of(ts: TimeSeries) -> str:
+    """The run's platform (run_info's ``platform``; bags from before it existed are TAPMP runs)."""
+    return ts.meta.get('platform') or 'tapmp'
+
+
 def errors_of(ts: TimeSeries) -> metrics.ErrorSeries:
-    """Tracking, synchronization and (with a task reference and L1) task-space errors of a loaded run."""
-    task = ts.meta.get('has_task_reference', True) and ts.meta.get('L1') is not None
+    """Tracking, synchronization and (TAPMP, with a task reference and L1) task-space errors of a loaded run.
+
+    The Par4's pose would need the iterative forward kinematics and the geometry; 001 reports joint-space errors
+    only, and so does the analysis.
+    """
+    task = (platform_of(ts) == 'tapmp' and ts.meta.get('has_task_reference', True)
+            and ts.meta.get('L1') is not None)
     return metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref if task else None,
                                 ts.meta.get('L1') if task else None)
 
@@ -591,20 +602,27 @@ def analyse_timeseries(ts: TimeSeries, series: bool = False) -> dict:
     err = errors_of(ts)
     out: dict = dict(metrics.summary(err))
     Ts = float(ts.meta['servo_period'])
+    events = ts.meta.get('cabinet_events', ts.meta.get('events', []))
+    health = metrics.health(err.tracking, ts.command, ts.meta.get('command_limit'), platform_of(ts))
+    health['trips'] = [e.get('reason') for e in events if e.get('event') == 'amplifiers_disabled']
+    out.update({'platform': platform_of(ts), 'scenario': ts.meta.get('scenario', ''), 'health': health})
     out.update({'law': ts.meta.get('law', 'unknown'), 'ticks': int(len(ts.t)), 'duration': len(ts.t) * Ts,
                 'servo_period': Ts, 'path': ts.meta.get('path'), 'truncated': ts.meta.get('truncated', False),
                 'warnings': list(ts.meta.get('warnings', [])), 'alignment': ts.meta.get('alignment', {}),
                 'mode': ts.meta.get('mode', 'lockstep'), 'servo': ts.meta.get('servo', {}),
-                'cabinet_events': ts.meta.get('cabinet_events', ts.meta.get('events', []))})
+                'cabinet_events': events})
     if series:
         out['series'] = err
+        out['timeseries'] = ts
     return out
 
 
 def analyse(path: str | Path, series: bool = False) -> dict:
     """``metrics.summary(error_series(...))`` of a bag, plus law, ticks (used), duration [s] = ticks · Ts.
 
-    Also servo_period, path, truncated, warnings and alignment; with ``series=True`` the
-    :class:`~parasync_core.metrics.ErrorSeries` under 'series' (for figures; not JSON-serializable).
+    Also servo_period, path, truncated, warnings, alignment, platform, scenario and health
+    (:func:`parasync_core.metrics.health` plus the cabinet's trips); with ``series=True`` the
+    :class:`~parasync_core.metrics.ErrorSeries` under 'series' and the loaded TimeSeries under 'timeseries' (for
+    figures; not JSON-serializable).
     """
     return analyse_timeseries(load_run(path), series=series)

@@ -28,7 +28,8 @@ from parasync_core import metrics
 from parasync_core import topics as tp
 from parasync_core.timeseries import TimeSeries
 
-LAW_LABELS = {'apd_dc': 'APD–DC', 'sc_dc': 'Proposed (SC–DC)', 'pd': 'PD', 'ccc': 'CCC'}
+LAW_LABELS = {'apd_dc': 'APD–DC', 'sc_dc': 'Proposed (SC–DC)', 'pd': 'PD', 'ccc': 'CCC', 'spd': 'SPD',
+              'spd_tde': 'SPD–TDE', 'sc_tde': 'SC–TDE'}
 BASELINE_LAW, PROPOSED_LAW = 'apd_dc', 'sc_dc'
 GROUPS = ('tracking', 'synchronization', 'task')
 STATS = ('std', 'mae')  # the paper's columns; RMSE is in summary.json / summary.csv
@@ -281,11 +282,18 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
 
     ``runs``: analyse() dicts (``analyse(path, series=True)`` for figures), bag paths, or loaded TimeSeries;
     an optional 'label' key in a dict overrides the row label. Returns {'report', 'json', 'csv', 'figures',
-    'markdown_tables', 'baseline'}.
+    'markdown_tables', 'baseline'}. Runs of the Par4 (001) get that paper's layout instead
+    (:mod:`parasync_record.par4_report`); one report covers one platform.
     """
     rs = make_runs(runs)
     if not rs:
         raise ValueError('no runs to report')
+    platforms = {r.summary.get('platform') or 'tapmp' for r in rs}
+    if len(platforms) > 1:
+        raise ValueError(f'runs of several platforms {sorted(platforms)}: write one report per platform')
+    if platforms == {'par4'}:
+        from . import par4_report
+        return par4_report.write_report(rs, out_dir, figures)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     base = baseline_index(rs)

@@ -2,8 +2,8 @@
 
 It computes the whole reference once (``parasync_core.runner.reference_arrays``, the in-process runner's own
 function) and publishes it in chunks of ``chunk_points`` points on /reference/joint (q1 … qn) and
-/reference/task (X, Z, B) as trajectory_msgs/JointTrajectory: header.stamp = time of the chunk's first point,
-point j at time_from_start = j Ts. It keeps ``lead_chunks`` chunks ahead of the plant's /clock.
+/reference/task (X, Z, B; on the Par4 X, Y, Z, theta) as trajectory_msgs/JointTrajectory: header.stamp = time of
+the chunk's first point, point j at time_from_start = j Ts. It keeps ``lead_chunks`` chunks ahead of the plant's /clock.
 """
 from __future__ import annotations
 
@@ -65,7 +65,7 @@ class TrajectoryNode(graph.GraphNode):
             self.pubs[topics.REFERENCE_JOINT].publish(chunk_message(
                 topics.joint_names(r['q'].shape[1]), k0, self.tick_ns, r['q'][sl], r['qd'][sl], r['qdd'][sl]))
             self.pubs[topics.REFERENCE_TASK].publish(chunk_message(
-                list(topics.TASK_AXES), k0, self.tick_ns, r['x'][sl], r['xd'][sl], r['xdd'][sl]))
+                list(topics.TASK_AXES_OF[self.setup.platform]), k0, self.tick_ns, r['x'][sl], r['xd'][sl], r['xdd'][sl]))
             self.count(topics.REFERENCE_JOINT)
             self.count(topics.REFERENCE_TASK)
             self.next_chunk += 1
