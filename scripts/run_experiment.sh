@@ -1,23 +1,25 @@
 #!/usr/bin/env bash
 # Run one ParaSync experiment through the ROS 2 node graph and record it to MCAP.
 #
-#   scripts/run_experiment.sh [--bag PATH.mcap] [--no-analysis] CONFIG.yaml [CONFIG.yaml ...]
+#   scripts/run_experiment.sh [--bag PATH.mcap] [--no-analysis] [--keep-going] CONFIG.yaml [CONFIG.yaml ...]
 #
 # Every node gets the same parameter files (later ones override earlier ones). Nodes are started with
 # `ros2 run <pkg> <exe> --ros-args --params-file …` where a ros2 CLI exists, else with the console scripts of
 # the project venv. The recorder starts first, the plant last (it waits for every peer's `ready`). When the
 # plant finishes, the others stop by themselves; if any node dies, the rest are stopped, the partial bag is
-# kept, and the script exits non-zero naming the node. Ctrl-C stops every node cleanly (the bag is closed).
+# kept, and the script exits non-zero naming the node (--keep-going: the others run on, to rehearse how the
+# cabinet reacts — watchdog, braking — and the script still exits non-zero). Ctrl-C stops every node cleanly.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv=${PARASYNC_VENV:-$root/.venv}
 . "$root/scripts/ros_env.sh"
 
-bag="" analysis=1 configs=()
+bag="" analysis=1 keep_going=0 configs=()
 while [ $# -gt 0 ]; do
   case $1 in
     --bag) bag=$2; shift 2 ;;
     --no-analysis) analysis=0; shift ;;
+    --keep-going) keep_going=1; shift ;;
     -h|--help) sed -n 2,10p "$0"; exit 0 ;;
     *) configs+=("$(realpath "$1")"); shift ;;
   esac
@@ -69,9 +71,13 @@ while [ ${#pids[@]} -gt 0 ]; do
       unset "pids[$n]"
       if [ $rc -ne 0 ] && [ $interrupted -eq 0 ] && [ -z "$failed" ]; then
         failed=$n status=$rc
-        echo "[run] $n exited with status $rc — stopping the other nodes; last lines of its log:" >&2
-        tail -n 5 "$logs/${n%_node}.log" >&2
-        stop_all
+        if [ $keep_going -eq 1 ]; then
+          echo "[run] $n exited with status $rc — the other nodes run on (--keep-going)" >&2
+        else
+          echo "[run] $n exited with status $rc — stopping the other nodes; last lines of its log:" >&2
+          tail -n 5 "$logs/${n%_node}.log" >&2
+          stop_all
+        fi
       fi
     fi
   done

@@ -11,25 +11,34 @@ from parasync_record import analysis, bag_reader
 import graph_runs as gr
 
 
-def set_params(domain: int, node: str, values: dict) -> list:
-    """Call <node>/set_parameters from a separate rclpy context on the run's domain."""
+def call_service(domain: int, srv_type, name: str, request):
+    """Call a service of a running graph from a separate rclpy context on the run's domain."""
     import rclpy
-    from rcl_interfaces.srv import SetParameters
-    from rclpy.parameter import Parameter
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     try:
-        n = rclpy.create_node('test_tuner', context=ctx)
-        cli = n.create_client(SetParameters, f'/{node}/set_parameters')
-        assert cli.wait_for_service(timeout_sec=20)
-        req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
-        fut = cli.call_async(req)
+        n = rclpy.create_node('test_operator', context=ctx)
+        cli = n.create_client(srv_type, name)
+        assert cli.wait_for_service(timeout_sec=20), name
+        fut = cli.call_async(request)
         ex = rclpy.executors.SingleThreadedExecutor(context=ctx)
         ex.add_node(n)
         ex.spin_until_future_complete(fut, timeout_sec=20)
-        return fut.result().results
+        return fut.result()
     finally:
         rclpy.try_shutdown(context=ctx)
+
+
+def set_params(domain: int, node: str, values: dict) -> list:
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+    req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+    return call_service(domain, SetParameters, f'/{node}/set_parameters', req).results
+
+
+def call_trigger(domain: int, name: str):
+    from std_srvs.srv import Trigger
+    return call_service(domain, Trigger, name, Trigger.Request())
 
 
 def test_gain_change_mid_run_is_validated_applied_and_recorded(tmp_path, monkeypatch):

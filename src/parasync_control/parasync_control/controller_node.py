@@ -42,6 +42,7 @@ class ControllerNode(graph.GraphNode):
         self.buffer = ReferenceBuffer()
         self.measurements: dict[int, np.ndarray] = {}
         self.next_tick = 0
+        self.lost: str | None = None
         self.names: list[str] = []
         self.cmd_pub = self.publisher(JointState, topics.JOINT_COMMANDS)
         self.subscribe(JointState, topics.JOINT_STATES, self.on_state)
@@ -81,6 +82,8 @@ class ControllerNode(graph.GraphNode):
 
     def answer_ready_ticks(self) -> None:
         """Answer every buffered measurement, in tick order, whose reference is here."""
+        if self.measurements and self.next_tick not in self.measurements and min(self.measurements) > self.next_tick:
+            self.lost = f'{topics.JOINT_STATES} of tick {self.next_tick} never arrived (tick {min(self.measurements)} did)'
         while self.next_tick in self.measurements:
             k = self.next_tick
             ref = self.buffer.get(k, self.need_task)
@@ -103,7 +106,9 @@ class ControllerNode(graph.GraphNode):
         self.event('ready', law=self.setup.law)
         self.event('controller_info', law=self.setup.law, servo_period=self.setup.servo_period,
                    command_limit=self.setup.command_limit, sources=params.params_files(sys.argv))
-        self.spin_until(lambda: self.seen('run_complete', 'plant'), 'the end of the run')
+        self.spin_until(lambda: self.seen('run_complete', 'plant') or self.lost is not None, 'the end of the run')
+        if self.lost:
+            raise RuntimeError(f'lock-step broken: {self.lost}')
         self.finish()
 
 

@@ -36,6 +36,7 @@ from parasync_ros import graph, params
 from parasync_ros.stamps import tick_of, time_msg
 
 NAME = 'plant'
+SERVICE_EVERY = 50   # real time: ticks between executor passes (services, events)
 
 
 class PlantNode(graph.GraphNode):
@@ -142,16 +143,18 @@ class PlantNode(graph.GraphNode):
         self.count(topics.DIAGNOSTICS)
 
     def command_lockstep(self, k: int) -> np.ndarray | None:
-        """Wait for the command of tick k; after the first miss only one servo period (the watchdog counts)."""
-        if not self.cabinet.enabled:
-            return self.command.pop(k, None)
+        """Wait for the command of tick k; after the first miss only one servo period (the watchdog counts).
+        With the amplifiers off the loop still waits: the controller keeps computing and nothing is lost."""
         wait = self.setup.safety.command_wait if self.cabinet.missing == 0 else self.p.servo_period
         self.wait_for(lambda: k in self.command, wait)
         return self.command.pop(k, None)
 
     def command_realtime(self, k: int) -> np.ndarray | None:
         """The newest command answering tick k − 1 or later; older ones arrived too late."""
-        self.executor_.spin_once(timeout_sec=0)
+        self.take_all(topics.JOINT_COMMANDS, JointState)
+        self.take_all(topics.REFERENCE_JOINT, JointTrajectory)
+        if k % SERVICE_EVERY == 0:
+            self.executor_.spin_once(timeout_sec=0)  # services and events, a few times per second
         fresh = None
         for j in sorted(self.command):
             u = self.command.pop(j)
@@ -196,6 +199,9 @@ class PlantNode(graph.GraphNode):
     def run(self) -> None:
         self.handshake()
         realtime = self.g.mode == 'realtime'
+        if realtime:  # first calls are slow (lazy imports, caches): make them before the clock starts
+            pl.transition(self.state, np.zeros(self.p.n_joints), self.p)
+            self.publish_diagnostics(0)
         N, Ts, q_prev = self.setup.ticks, self.p.servo_period, None
         t0 = last = time.monotonic()
         for k in range(N):
@@ -218,13 +224,12 @@ class PlantNode(graph.GraphNode):
                                + (f', servo {servo}' if realtime else ''))
         self.finish()
 
-    def sleep_until(self, deadline: float) -> None:
-        """Sleep to the tick's scheduled start (the last ~0.2 ms by polling, for a steady period)."""
+    @staticmethod
+    def sleep_until(deadline: float) -> None:
+        """Sleep to the tick's scheduled start (no busy wait: on 2 cores it would starve the DDS threads)."""
         left = deadline - time.monotonic()
-        if left > 3e-4:
-            time.sleep(left - 2e-4)
-        while time.monotonic() < deadline:
-            pass
+        if left > 0:
+            time.sleep(left)
 
 
 def main() -> None:

@@ -127,6 +127,22 @@ class GraphNode(Node):
                 raise TimeoutError(f'{self.get_name()}: nothing received for {timeout:.0f} s while waiting for {what}')
             self.executor_.spin_once(timeout_sec=0.05)
 
+    def take_all(self, topic: str, msg_type) -> int:
+        """Take every message waiting on our subscription to ``topic`` and run its callback, without the
+        executor (a real-time loop cannot afford ``spin_once``: ≈ 80 µs and one callback per call). Uses the
+        handle-level ``take_message`` (internal rclpy API); falls back to one ``spin_once`` where it is missing."""
+        sub = self.subs[topic]
+        take = getattr(sub.handle, 'take_message', None)
+        if take is None:  # pragma: no cover - other rclpy versions
+            self.executor_.spin_once(timeout_sec=0)
+            return 0
+        n = 0
+        with sub.handle:
+            while (got := take(msg_type, False)) is not None:
+                sub.callback(got[0])  # the counted callback of subscribe()
+                n += 1
+        return n
+
     def wait_for(self, done: Callable[[], bool], seconds: float) -> bool:
         """Process callbacks until ``done()`` or ``seconds`` of wall time passed; returns ``done()``."""
         deadline = time.monotonic() + seconds
@@ -177,7 +193,7 @@ def main(node_name: str, build: Callable[[], GraphNode], run: Callable[[GraphNod
     except ConfigError as exc:
         code = 2
         print(f'[{node_name}] configuration error: {exc}', file=sys.stderr, flush=True)
-    except TimeoutError as exc:
+    except (TimeoutError, RuntimeError) as exc:
         code = 3
         print(f'[{node_name}] {exc}', file=sys.stderr, flush=True)
     except (KeyboardInterrupt, ExternalShutdownException):

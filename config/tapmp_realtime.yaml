@@ -1,0 +1,19 @@
+# Overlay: the cabinet's wall-clock servo loop (graph.mode: realtime) at a rate this machine holds.
+#   scripts/run_experiment.sh config/tapmp_sim.yaml config/tapmp_realtime.yaml config/laws/sc_dc.yaml
+# The plant integrates one RK4 step per 1 ms servo period, applies the newest command that has arrived
+# (zero-order hold) and counts overruns, late and missed commands (README "Real-time mode"). Not
+# reproducible bit for bit, by nature; lock-step (the default) is.
+/**:
+  ros__parameters:
+    servo_period: 1.0e-3          # s: 1 kHz (PMAC's 10 kHz is out of reach for Python processes over DDS)
+    graph:
+      mode: realtime
+      clock_every: 1
+      diagnostics_every: 100      # 10 Hz
+
+plant:
+  ros__parameters:
+    substeps: 1                   # the numpy plant needs ≈ 0.3 ms per RK4 step here
+    command_delay: 0              # the transport is the delay: a command answers the previous reading
+    safety:
+      watchdog_ticks: 20          # 20 ms without a fresh command → amplifiers off

@@ -1,0 +1,65 @@
+"""The cabinet's trips through the real node graph: watchdog after the controller dies, e-stop and re-enable."""
+import json
+import os
+import subprocess
+
+import numpy as np
+
+from parasync_core import topics
+from parasync_record import analysis, bag_reader
+
+import graph_runs as gr
+from test_runtime_params import call_trigger
+
+
+def cabinet_events(bag):
+    return [json.loads(m.data) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])
+            if json.loads(m.data)['event'] not in analysis.PROTOCOL_EVENTS]
+
+
+def test_watchdog_disables_the_amplifiers_n_periods_after_the_controller_is_killed(tmp_path):
+    bag = tmp_path / 'watchdog.mcap'
+    rec = tmp_path / 'rec.yaml'
+    rec.write_text('recorder: {ros__parameters: {timeout: 3.0}}\n')   # the dead controller never says goodbye
+    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 1.0, **{'graph.progress_every': 0.2}), rec),
+                 '--no-analysis', '--keep-going')
+    gr.wait_for_progress(tmp_path / 'watchdog.logs' / 'plant.log')
+    subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', 'controller_node'], check=True)
+    out, _ = p.communicate(timeout=120)
+    assert p.returncode != 0 and 'controller_node exited' in out
+    ev = cabinet_events(bag)
+    missing = next(e for e in ev if e['event'] == 'command_missing')
+    trip = next(e for e in ev if e['event'] == 'amplifiers_disabled')
+    assert trip['reason'] == 'watchdog' and trip['tick'] == missing['tick'] + 9     # watchdog_ticks = 10
+    assert trip['mode'] == 'brake'
+    ts = analysis.load_run(bag)
+    k = trip['tick']
+    assert not ts.applied[k + 1:].any()                 # no amplifier force after the trip (braking, not driving)
+    assert len(ts.t) == 10000                           # the plant ran to the end: the bag is complete and readable
+
+
+def test_estop_and_reenable_through_the_plant_services(tmp_path, monkeypatch):
+    domain = 150 + (os.getpid() + 7) % 40
+    monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
+    bag = tmp_path / 'estop.mcap'
+    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 1.5, **{'graph.progress_every': 0.2})),
+                 '--no-analysis')
+    try:
+        gr.wait_for_progress(tmp_path / 'estop.logs' / 'plant.log')
+        assert call_trigger(domain, '/plant/estop').success
+        assert call_trigger(domain, '/plant/enable').success
+    finally:
+        out, _ = p.communicate(timeout=120)
+    assert p.returncode == 0, out
+    ev = [e for e in cabinet_events(bag) if e['event'] in ('estop', 'amplifiers_disabled', 'amplifiers_enabled')]
+    assert [e['event'] for e in ev[:3]] == ['estop', 'amplifiers_disabled', 'amplifiers_enabled'], ev
+    assert ev[1]['reason'] == 'estop' and ev[0]['tick'] == ev[1]['tick']
+    off, on = ev[1]['tick'], ev[2]['tick']
+    ts = analysis.load_run(bag)
+    assert off < on and not ts.applied[off + 1:on + 1].any()       # braking, no amplifier force while off
+    # the platform sagged while braking: re-enabling with a following error above the fatal level trips again
+    # in the same tick, as a motion controller does (the event says why); otherwise the motors drive again
+    if len(ev) > 3 and ev[3]['tick'] == on:
+        assert ev[3]['reason'] == 'fatal_following_error'
+    else:
+        assert np.abs(ts.applied[on + 1]).max() > 0
