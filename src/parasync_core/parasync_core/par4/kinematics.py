@@ -76,7 +76,7 @@ def _ball(P: np.ndarray, g: Par4Geometry) -> tuple[np.ndarray, np.ndarray, np.nd
     _, _, a, b, sh = g.consts
     th = P[..., 3:4]
     x = P[..., 0:1] + a - sh * np.sin(th)
-    return x, P[..., 1:2] + b + sh * np.cos(th), np.broadcast_to(P[..., 2:3], x.shape)
+    return x, P[..., 1:2] + b + sh * np.cos(th), P[..., 2:3] + np.zeros(N_ARMS)
 
 
 def _elbow(q: np.ndarray, g: Par4Geometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -96,24 +96,26 @@ def elbows(q: np.ndarray, g: Par4Geometry) -> np.ndarray:
     return np.stack(_elbow(np.asarray(q, dtype=float), g), axis=-1)
 
 
-def efg(P: np.ndarray, g: Par4Geometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eᵢ, Fᵢ, Gᵢ of eq. 2 (corrected Appendix A, see module doc) [m²], each of shape (..., 4)."""
+def efg(P: np.ndarray, g: Par4Geometry, ball: tuple[np.ndarray, ...] | None = None
+        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eᵢ, Fᵢ, Gᵢ of eq. 2 (corrected Appendix A, see module doc) [m²], each of shape (..., 4); ``ball``: the
+    components of D_i(P) if already computed."""
     ca, sa, _, _, _ = g.consts
-    x, y, z = _ball(np.asarray(P, dtype=float), g)
+    x, y, z = _ball(np.asarray(P, dtype=float), g) if ball is None else ball
     E = 2.0 * g.L1 * z
     F = 2.0 * g.L1 * (g.r - x * ca - y * sa)
     G = (x - g.r * ca) ** 2 + (y - g.r * sa) ** 2 + z * z + g.L1 ** 2 - g.L2 ** 2
     return E, F, G
 
 
-def inverse(P: np.ndarray, g: Par4Geometry) -> np.ndarray:
+def inverse(P: np.ndarray, g: Par4Geometry, ball: tuple[np.ndarray, ...] | None = None) -> np.ndarray:
     """Inverse kinematics q = IK(P) [rad], eq. 3 in a form without its 0/0.
 
     Eq. 3, qᵢ = 2 atan((−Eᵢ − √(Eᵢ² + Fᵢ² − Gᵢ²)) / (Gᵢ − Fᵢ)), is 0/0 when Gᵢ = Fᵢ. Multiplying numerator and
     denominator by (√· − Eᵢ) gives the same root as qᵢ = 2 atan2(Gᵢ + Fᵢ, √(Eᵢ² + Fᵢ² − Gᵢ²) − Eᵢ), whose
     denominator is > 0 below the base (Eᵢ = 2 L1 Z < 0). Outside the workspace (Eᵢ² + Fᵢ² < Gᵢ²) it is NaN.
     """
-    E, F, G = efg(P, g)
+    E, F, G = efg(P, g, ball)
     with np.errstate(invalid='ignore'):
         root = np.sqrt(E * E + F * F - G * G)
     return 2.0 * np.arctan2(G + F, root - E)
@@ -124,17 +126,19 @@ def constraint_residual(P: np.ndarray, q: np.ndarray, g: Par4Geometry) -> np.nda
     return np.linalg.norm(ball_pairs(P, g) - elbows(q, g), axis=-1) - g.L2
 
 
-def _rows(P: np.ndarray, q: np.ndarray, g: Par4Geometry) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
+def _rows(P: np.ndarray, q: np.ndarray, g: Par4Geometry, ball: tuple[np.ndarray, ...] | None = None
+          ) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
     """(w, A, b): w_i = D_i − A_i (components), A with rows w_iᵀ S_i (S_i = ∂D_i/∂P: identity on X, Y, Z and
     sᵢ h (−cos θ, −sin θ, 0) on θ) and the diagonal b_i = −w_iᵀ ∂A_i/∂qᵢ of B,
     ∂A_i/∂qᵢ = L1 (−sin qᵢ cos αᵢ, −sin qᵢ sin αᵢ, −cos qᵢ)."""
     ca, sa, _, _, sh = g.consts
-    dx, dy, dz = _ball(P, g)
+    dx, dy, dz = _ball(P, g) if ball is None else ball
     ex, ey, ez = _elbow(q, g)
     w = (dx - ex, dy - ey, dz - ez)
     th = P[..., 3:4]
-    wth = -sh * (w[0] * np.cos(th) + w[1] * np.sin(th))
-    A = np.stack([w[0], w[1], w[2], wth], axis=-1)
+    A = np.empty(w[0].shape + (4,))
+    A[..., 0], A[..., 1], A[..., 2] = w
+    A[..., 3] = -sh * (w[0] * np.cos(th) + w[1] * np.sin(th))
     sq = np.sin(q)
     b = g.L1 * (sq * (w[0] * ca + w[1] * sa) + np.cos(q) * w[2])
     return w, A, b
@@ -174,8 +178,9 @@ def motion_terms(P: np.ndarray, Pd: np.ndarray, g: Par4Geometry
     """
     P, Pd = np.asarray(P, dtype=float), np.asarray(Pd, dtype=float)
     ca, sa, _, _, sh = g.consts
-    q = inverse(P, g)
-    w, A, b = _rows(P, q, g)
+    ball = _ball(P, g)
+    q = inverse(P, g, ball)
+    w, A, b = _rows(P, q, g, ball)
     K = -A / b[..., None]
     qd = np.einsum('...ij,...j->...i', K, Pd)
     cq, sq, ct, st = np.cos(q), np.sin(q), np.cos(P[..., 3:4]), np.sin(P[..., 3:4])
