@@ -8,7 +8,7 @@
     servo_period: 1.0e-3          # s: 1 kHz (PMAC's 10 kHz is out of reach for Python processes over DDS)
     graph:
       mode: realtime
-      clock_every: 1
+      clock_every: 10             # /clock at 100 Hz: every /clock wakes every use_sim_time node
       diagnostics_every: 100      # 10 Hz
 
 plant:

@@ -172,7 +172,7 @@ class PlantNode(graph.GraphNode):
                               self.rng)
         if not realtime or k % self.g.publish_every == 0:
             self.publish_tick(k, q, q_prev)
-        u = self.command_realtime(k) if realtime else self.command_lockstep(k)
+        u = self.command_realtime(k) if realtime and k > 0 else self.command_lockstep(k)
         command, drive = self.cabinet.drive(k, u)
         self.state = pl.transition(self.state, command, self.p, drive)
         self.publish_events()
@@ -210,6 +210,9 @@ class PlantNode(graph.GraphNode):
                 self.sleep_until(scheduled)
             started = time.monotonic()
             q_prev = self.step(k, q_prev, realtime)
+            if realtime and k == 0:   # tick 0 waits for the controller's first answer, then the clock runs
+                t0 = time.monotonic()
+                continue
             self.stats.tick(scheduled if realtime else started, started, time.monotonic())
             if started - last >= self.g.progress_every:
                 last = started
