@@ -34,24 +34,38 @@ def start_state(setup) -> pl.PlantState:
     return pl.initial_state(setup.params, x0, xd0 if setup.start == 'on_trajectory' else None)
 
 
-def run(cfg: RunConfig) -> TimeSeries:
-    """Simulate the whole configured duration and return every tick's data."""
+ENGINES = ('numpy', 'numba')
+
+
+def run(cfg: RunConfig, engine: str = 'numpy', reference: dict[str, np.ndarray] | None = None) -> TimeSeries:
+    """Simulate the whole configured duration and return every tick's data.
+
+    ``engine='numba'``: the same loop compiled (:mod:`parasync_core.fast`; TAPMP, no injected faults), equal to
+    this one bit for bit, events included (tests/test_fast_engine.py). ``reference``: the arrays of
+    :func:`reference_arrays` for ``cfg.reference``, when already computed (a sweep shares them).
+    """
+    if engine not in ENGINES:
+        raise ValueError(f'engine must be one of {ENGINES}, got {engine!r}')
     p = cfg.plant.params
-    ref = reference_arrays(cfg.reference)
+    ref = reference_arrays(cfg.reference) if reference is None else reference
     ctrl = build_controller(cfg.controller)
     rng = np.random.default_rng(cfg.plant.seed)
     state = start_state(cfg.plant)
     n, N = p.n_joints, cfg.plant.ticks
     q_meas, command, applied, x_true = (np.empty((N, n)) for _ in range(4))
     cab = Cabinet(cfg.plant.safety, n, p.servo_period, p.encoder_lsb)
-    for k in range(N):
-        x_true[k] = state.x
-        q_meas[k] = cab.read(k, pl.measure(state, rng, p), ref['q'][k], rng)
-        r = Reference(ref['q'][k], ref['qd'][k], ref['qdd'][k], ref['x'][k], ref['xd'][k], ref['xdd'][k])
-        command[k] = ctrl.step(q_meas[k], r, p.servo_period)
-        u, drive = cab.drive(k, command[k])
-        state = pl.transition(state, u, p, drive)
-        applied[k] = state.applied
+    if engine == 'numba':
+        from .fast import tapmp_engine
+        tapmp_engine.fill(cfg, ref, cab, q_meas, command, applied, x_true)
+    else:
+        for k in range(N):
+            x_true[k] = state.x
+            q_meas[k] = cab.read(k, pl.measure(state, rng, p), ref['q'][k], rng)
+            r = Reference(ref['q'][k], ref['qd'][k], ref['qdd'][k], ref['x'][k], ref['xd'][k], ref['xdd'][k])
+            command[k] = ctrl.step(q_meas[k], r, p.servo_period)
+            u, drive = cab.drive(k, command[k])
+            state = pl.transition(state, u, p, drive)
+            applied[k] = state.applied
     return TimeSeries(ref['t'], q_meas, ref['q'], ref['qd'], ref['qdd'], ref['x'], ref['xd'], ref['xdd'],
                       command, applied, x_true,
                       meta={'law': cfg.controller.law, 'sources': list(cfg.sources), 'L1': p.L1,
