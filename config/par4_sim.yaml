@@ -48,7 +48,7 @@ plant:
       torque_per_volt: 0.475      # N·m at the motor per V: ±8 V = 3.8 N·m maximum torque (PC13 = 100 %)
       torque_limit: 3.8           # N·m at the motor, amplifier saturation (= 95 N·m at the arm)
       counts_per_rev: 16000.0     # encoder counts per motor turn (4000 pulses/rev output ×4)
-    viscous: [4.0, 4.0, 4.0, 4.0]     # N·m·s/rad at the arm, gear + motor (keeps SPD–TDE stable: README "Hazard")
+    viscous: [6.0, 6.0, 6.0, 6.0]     # N·m·s/rad at the arm, gear + motor (keeps SPD–TDE stable: README "Hazard")
     coulomb: [1.0, 1.0, 1.0, 1.0]     # N·m at the arm (gear no-load torque 0.04 N·m × 25)
     coulomb_velocity: 0.05        # rad/s, smooth sign tanh(q̇ / v_s)
     command_delay: [0, 0, 0, 0]   # ticks; [0, 0, 1, 1] adds the CAN hop to the slave board's joints 3–4

@@ -1,0 +1,102 @@
+"""The three case studies of 001 (in-process, short runs): SPD–TDE ≪ SPD < PD, and SPD–TDE as printed is unstable
+without drive-train damping — flagged by the analysis, never silent.
+
+Short runs (6 s) keep the suite fast; case 3's fault times (10, 15, 30 of 40 s) are compressed by the same
+factor into the run (1.5, 2.25, 4.5 s). The full 40 s runs are ``scripts/par4_job.sh`` (README).
+"""
+import numpy as np
+import pytest
+
+from parasync_core import runner
+from parasync_record import analysis, report
+from parasync_record.export import write_timeseries_bag
+
+from conftest import CONFIG
+
+DURATION = 6.0
+LAWS = ('pd', 'spd', 'spd_tde')
+CASES = ('case1', 'case2', 'case3')
+
+
+def files(case: str, law: str, overlay) -> list[str]:
+    short = [str(overlay / 'short.yaml')] + ([str(overlay / 'faults.yaml')] if case == 'case3' else [])
+    return [str(CONFIG / 'par4_sim.yaml'), str(CONFIG / 'par4' / f'{case}.yaml'), str(CONFIG / 'laws' / f'{law}.yaml'),
+            *short]
+
+
+@pytest.fixture(scope='module')
+def overlay(tmp_path_factory):
+    """A directory with short.yaml (the run length) and faults.yaml (case 3's schedule, compressed alike)."""
+    path = tmp_path_factory.mktemp('par4')
+    (path / 'short.yaml').write_text(f'/**: {{ros__parameters: {{duration: {DURATION}}}}}\n')
+    s = DURATION / 40.0
+    starts = {'motor1_85': 10.0, 'motor2_75': 15.0, 'motor3_80': 15.0, 'motor4_75': 30.0}
+    (path / 'faults.yaml').write_text('plant: {ros__parameters: {faults: {'
+                                      + ', '.join(f'{k}: {{start: {v * s}}}' for k, v in starts.items()) + '}}}\n')
+    return path
+
+
+@pytest.fixture(scope='module')
+def runs(overlay):
+    return {(c, law): analysis.analyse_timeseries(runner.run_files(files(c, law, overlay)), series=True)
+            for c in CASES for law in LAWS}
+
+
+def rmse(runs, case, law, group):
+    return np.degrees(runs[case, law][group]['rmse'])
+
+
+@pytest.mark.parametrize('case', CASES)
+@pytest.mark.parametrize('group', ['tracking', 'synchronization'])
+def test_spd_tde_far_below_spd_below_pd_on_every_joint_and_pair(runs, case, group):
+    pd, spd, tde = (rmse(runs, case, law, group) for law in LAWS)
+    assert np.all(spd < pd), (pd, spd)
+    assert np.all(tde < 0.25 * spd), (spd, tde)
+
+
+def test_pd_errors_are_tenths_of_a_degree_and_grow_with_load_and_faults(runs):
+    pd = {c: rmse(runs, c, 'pd', 'tracking').mean() for c in CASES}
+    assert 0.1 < pd['case1'] < 0.5
+    assert pd['case2'] > pd['case1'] and pd['case3'] > pd['case1']    # 001: Tables 5, 7 above Table 3
+
+
+@pytest.mark.parametrize('group', ['tracking', 'synchronization'])
+def test_spd_tde_rides_through_the_loss_of_efficiency(runs, group):
+    c1, c3 = rmse(runs, 'case1', 'spd_tde', group).mean(), rmse(runs, 'case3', 'spd_tde', group).mean()
+    assert abs(c3 / c1 - 1.0) < 0.25, (c1, c3)
+    assert [e['fault'] for e in runs['case3', 'spd_tde']['cabinet_events']] == [
+        'motor1_85', 'motor2_75', 'motor3_80', 'motor4_75']
+
+
+def test_healthy_runs_neither_diverge_nor_saturate_nor_trip(runs):
+    for key, run in runs.items():
+        h = run['health']
+        assert not h['diverged'] and h['saturation_total'] == 0.0 and h['trips'] == [], (key, h)
+
+
+def test_report_has_tables_3_to_8_in_degrees(runs, tmp_path):
+    out = report.write_report(list(runs.values()), tmp_path)
+    md = out['report'].read_text(encoding='utf-8')
+    for n in range(3, 9):
+        assert f'**Table {n}. Root-mean-square error' in md
+    assert '| Controllers | Joints 1 and 2 | Joints 2 and 3 | Joints 3 and 4 | Joints 4 and 1 |' in md
+    got = rmse(runs, 'case1', 'pd', 'tracking')
+    assert f'| PD | {got[0]:.4f} [0.2493] | {got[1]:.4f} [0.2590] |' in md
+    names = {p.name for p in out['figures']}
+    assert {'fig7_joint_angles_case1.png', 'fig8_tracking_case1.png', 'fig9_synchronization_case1.png',
+            'fig10_control_case1.png', 'fig11_tracking_case2.png', 'fig12_synchronization_case2.png',
+            'fig13_tracking_case3.png', 'fig14_synchronization_case3.png'} <= names
+
+
+def test_printed_spd_tde_without_drive_train_damping_diverges_and_the_report_says_so(overlay, tmp_path):
+    frictionless = tmp_path / 'frictionless.yaml'
+    frictionless.write_text('plant: {ros__parameters: {viscous: [0.0, 0.0, 0.0, 0.0], coulomb: [0.0, 0.0, 0.0, 0.0]}}\n')
+    from parasync_core.config import load_run
+    cfg = load_run(files('case1', 'spd_tde', overlay) + [str(frictionless)])
+    assert cfg.controller.parts['tde_condition'] < 1.0                   # eq. 25 holds …
+    ts = runner.run(cfg)
+    bag = write_timeseries_bag(ts, tmp_path / 'unstable.mcap', 'spd_tde')
+    h = analysis.analyse(bag)['health']                                  # … and yet it diverges
+    assert h['diverged'] and h['saturation_total'] > 0.1 and 'fatal_following_error' in h['trips']
+    md = report.write_report([bag], tmp_path / 'rep', figures=False)['report'].read_text(encoding='utf-8')
+    assert '| case1 | SPD–TDE | **YES** |' in md and 'fatal_following_error' in md
