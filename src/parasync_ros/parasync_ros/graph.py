@@ -100,7 +100,7 @@ class GraphNode(Node):
         """A publisher with the graph's QoS for ``topic``."""
         return self.create_publisher(msg_type, topic, profile(topic))
 
-    def event(self, kind: str, **fields) -> None:
+    def event(self, kind: str, /, **fields) -> None:  # positional-only: cabinet events carry a 'kind' field
         self.events_pub.publish(String(data=json.dumps({'event': kind, 'node': self.get_name(), **fields})))
 
     def _on_event(self, msg: String) -> None:
