@@ -1,47 +1,120 @@
-"""``parasync-bench``: in-process core speed — simulated seconds per wall second at the configured servo rate.
+"""``parasync-bench``: in-process core speed: reference numpy path, compiled engine, batched sweeps (issue 7).
 
-    parasync-bench [CONFIG.yaml ...] [--seconds 0.5]
+    parasync-bench [CONFIG.yaml ...] [--seconds 0.5] [--fast-seconds 2.5] [--batch 16] [--workers N]
 
-Prints one line per law (plant with all its configured non-idealities, controller, reference) with µs per tick
-and the real-time factor. A benchmark, not a test: nothing here asserts a speed.
+For each law (plant with all its configured non-idealities, controller, reference, cabinet) it prints, all
+measured in this run: the reference path's µs per tick (``runner.run``, ``--seconds`` simulated), the numba
+engine's µs per tick (``runner.run(engine='numba')``, ``--fast-seconds`` simulated, best of ``--repeat``, first
+call timed apart as compile/cache load) with the speed-up ratio and the real-time factor, whether the two paths
+agree bit for bit on the ticks both ran, and the aggregate simulated seconds per wall second of a batch of
+``--batch`` configurations (a ±20 % sweep of the first feedback gain, ``parasync_core.fast.batch``) with its
+ratio to the single fast run. A benchmark, not a test: nothing here asserts a speed. The machine's load average
+is printed too: on a shared machine every figure depends on it.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
 import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from . import runner
-from .config import load_run
+from .config import RunConfig, load_run
 
 DEFAULT = 'config/tapmp_sim.yaml'
+FIELDS = ('q_meas', 'command', 'applied', 'x_true')
 
 
-def measure(paths: list[str], law: str, seconds: float) -> tuple[float, float]:
-    """(µs per tick, simulated seconds per wall second) of one in-process run."""
+def with_law(paths: list[str], law: str, seconds: float) -> RunConfig:
+    """The configuration of ``paths`` with ``law`` and ``seconds`` of simulated time (an overlay file)."""
     with tempfile.TemporaryDirectory() as tmp:
         overlay = Path(tmp) / 'overlay.yaml'
         overlay.write_text(f'/**: {{ros__parameters: {{duration: {seconds!r}}}}}\n'
                            f'controller: {{ros__parameters: {{law: {law}}}}}\n')
-        cfg = load_run([*paths, str(overlay)])
-    t0 = time.perf_counter()
-    runner.run(cfg)
-    wall = time.perf_counter() - t0
+        return load_run([*paths, str(overlay)])
+
+
+def timed(fn, repeat: int = 1) -> tuple[float, object, float]:
+    """(best wall time of ``repeat`` calls, last result, CPU time of the process (all threads) in that call)."""
+    best, out, cpu = np.inf, None, np.nan
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        out = fn()
+        wall, used = time.perf_counter() - t0, time.process_time() - c0
+        if wall < best:
+            best, cpu = wall, used
+    return best, out, cpu
+
+
+def sweep(cfg: RunConfig, n: int) -> list[RunConfig]:
+    """``n`` variants of ``cfg`` with the first gain of its law scaled over 0.8 … 1.2 (a sweep's typical batch)."""
+    gains = cfg.controller.parts['gains']
+    key = next(iter(gains))
+    out = []
+    for s in np.linspace(0.8, 1.2, n) if n > 1 else [1.0]:
+        parts = {**cfg.controller.parts, 'gains': {**gains, key: gains[key] * s}}
+        out.append(dataclasses.replace(cfg, controller=dataclasses.replace(cfg.controller, parts=parts)))
+    return out
+
+
+def measure(paths: list[str], law: str, seconds: float) -> tuple[float, float]:
+    """(µs per tick, simulated seconds per wall second) of one reference in-process run."""
+    cfg = with_law(paths, law, seconds)
+    wall, _, _ = timed(lambda: runner.run(cfg))
     return wall / cfg.plant.ticks * 1e6, seconds / wall
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='parasync-bench', description=__doc__.split('\n')[0])
     ap.add_argument('configs', nargs='*', help='parameter files (default: config/tapmp_sim.yaml in the current directory)')
-    ap.add_argument('--seconds', type=float, default=0.5, help='simulated seconds per law')
+    ap.add_argument('--seconds', type=float, default=0.5, help='simulated seconds of the reference run per law')
+    ap.add_argument('--fast-seconds', type=float, default=2.5, help='simulated seconds of each fast run')
+    ap.add_argument('--repeat', type=int, default=3, help='fast and batch timings: best of this many')
+    ap.add_argument('--batch', type=int, default=16, help='configurations in the batch (0: no batch)')
+    ap.add_argument('--workers', type=int, default=None, help='batch threads (default: one per usable CPU)')
     ap.add_argument('--laws', nargs='+', default=['apd_dc', 'sc_dc'])
     a = ap.parse_args(argv)
     paths = a.configs or [DEFAULT]
+    print(f'machine: {os.cpu_count()} CPUs, load average {", ".join(f"{x:.2f}" for x in os.getloadavg())}')
     for law in a.laws:
-        us, rtf = measure(paths, law, a.seconds)
-        print(f'in-process {law:7s}: {us:8.1f} µs/tick ({1e3 / us:5.1f} kticks/s), '
-              f'{rtf:6.3f} simulated s per wall s at Ts = 1e-4 s')
+        ref_cfg = with_law(paths, law, a.seconds)
+        ref_wall, ref_ts, _ = timed(lambda: runner.run(ref_cfg))
+        ref_us = ref_wall / ref_cfg.plant.ticks * 1e6
+        print(f'{law}: reference (numpy)  {ref_us:9.1f} µs/tick  ({a.seconds / ref_wall:7.3f}× real time, '
+              f'{a.seconds} s simulated)')
+        fast_cfg = with_law(paths, law, a.fast_seconds)
+        from .fast.tapmp_engine import UnsupportedConfig, check_supported
+        try:
+            check_supported(fast_cfg)
+        except UnsupportedConfig as exc:
+            print(f'{law}: fast (numba)       not available: {exc}')
+            continue
+        first, _, _ = timed(lambda: runner.run(fast_cfg, engine='numba'))
+        fast_wall, fast_ts, _ = timed(lambda: runner.run(fast_cfg, engine='numba'), a.repeat)
+        fast_us = fast_wall / fast_cfg.plant.ticks * 1e6
+        rtf = a.fast_seconds / fast_wall
+        print(f'{law}: fast (numba)       {fast_us:9.3f} µs/tick  ({rtf:7.1f}× real time, {a.fast_seconds} s '
+              f'simulated, best of {a.repeat}; first call {first:.2f} s incl. compile/cache load)')
+        print(f'{law}: speed-up {ref_us / fast_us:8.1f}×   real time factor {rtf:.1f} at Ts = '
+              f'{fast_cfg.plant.params.servo_period:g} s')
+        n = min(ref_cfg.plant.ticks, fast_cfg.plant.ticks)
+        same = all(np.array_equal(getattr(ref_ts, f)[:n], getattr(fast_ts, f)[:n]) for f in FIELDS)
+        print(f'{law}: fast = reference on the {n} ticks both ran: '
+              + ('bit for bit' if same else 'DIFFERENT (see tapmp_engine.exactness_report())'))
+        if a.batch > 0:
+            from .fast import batch
+            cfgs = sweep(fast_cfg, a.batch)
+            workers = min(a.workers or batch.default_workers(), len(cfgs))
+            wall, _, cpu = timed(lambda: batch.run_batch(cfgs, workers=workers), a.repeat)
+            sim = len(cfgs) * a.fast_seconds
+            agg = sim / wall
+            print(f'{law}: batch of {len(cfgs)} ({workers} threads)  {agg:8.1f} simulated s per wall s in '
+                  f'aggregate = {agg / rtf:.2f}× the single fast run  ({cpu / wall:.2f} CPUs busy, '
+                  f'{sim / cpu:.1f} simulated s per CPU s)')
     return 0
 
 
