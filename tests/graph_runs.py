@@ -7,7 +7,7 @@ import subprocess
 import time
 from pathlib import Path
 
-from conftest import CONFIG, ROOT
+from conftest import CONFIG, ROOT  # noqa: F401 (CONFIG re-exported for tests)
 
 SCRIPT = ROOT / 'scripts' / 'run_experiment.sh'
 

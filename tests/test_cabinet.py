@@ -146,3 +146,17 @@ def test_in_process_load_step_trips_fatal_following_error_where_the_error_crosse
 def test_healthy_default_run_has_no_cabinet_event(tmp_path):
     ts = short('{}\n', tmp_path, duration=0.05)
     assert ts.meta['events'] == [] and ts.meta['cabinet']['enabled']
+
+
+def test_example_fault_overlay_injects_and_clears_at_its_times():
+    cfg = load_run([str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml'),
+                    str(CONFIG / 'tapmp_faults.yaml')])
+    assert [f.name for f in cfg.plant.safety.faults] == ['loss_q1', 'push_q2', 'noisy_q3', 'glitch']
+    ts = runner.run(dataclasses.replace(cfg, plant=dataclasses.replace(cfg.plant, duration=1.7),
+                                        reference=dataclasses.replace(cfg.reference, duration=1.7)))
+    ev = [(e['event'], e.get('fault'), e['tick']) for e in ts.meta['events'] if 'fault' in e]
+    assert ev == [('fault_injected', 'loss_q1', 5000), ('fault_injected', 'push_q2', 10000),
+                  ('fault_cleared', 'push_q2', 12000), ('fault_injected', 'noisy_q3', 15000),
+                  ('fault_cleared', 'noisy_q3', 16000)]
+    assert ts.meta['cabinet']['enabled']                      # SC–DC rides through all of them
+    np.testing.assert_allclose(ts.applied[5001:5100, 0] / ts.command[5000:5099, 0], 0.85, rtol=1e-12)

@@ -42,15 +42,20 @@ def test_estop_and_reenable_through_the_plant_services(tmp_path, monkeypatch):
     domain = 150 + (os.getpid() + 7) % 40
     monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
     bag = tmp_path / 'estop.mcap'
-    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 1.5, **{'graph.progress_every': 0.2})),
+    faults = gr.CONFIG / 'tapmp_faults.yaml'
+    p = gr.start(bag, gr.configs('sc_dc', faults, gr.short_config(tmp_path, 1.5, **{'graph.progress_every': 0.2})),
                  '--no-analysis')
     try:
         gr.wait_for_progress(tmp_path / 'estop.logs' / 'plant.log')
+        assert call_trigger(domain, '/plant/fault/glitch').success
         assert call_trigger(domain, '/plant/estop').success
         assert call_trigger(domain, '/plant/enable').success
     finally:
         out, _ = p.communicate(timeout=120)
     assert p.returncode == 0, out
+    glitch = [e for e in cabinet_events(bag) if e.get('fault') == 'glitch']
+    assert [e['event'] for e in glitch] == ['fault_injected', 'fault_cleared']
+    assert glitch[1]['tick'] - glitch[0]['tick'] == 50                 # duration 5 ms at 10 kHz
     ev = [e for e in cabinet_events(bag) if e['event'] in ('estop', 'amplifiers_disabled', 'amplifiers_enabled')]
     assert [e['event'] for e in ev[:3]] == ['estop', 'amplifiers_disabled', 'amplifiers_enabled'], ev
     assert ev[1]['reason'] == 'estop' and ev[0]['tick'] == ev[1]['tick']

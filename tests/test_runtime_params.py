@@ -20,11 +20,14 @@ def call_service(domain: int, srv_type, name: str, request):
         n = rclpy.create_node('test_operator', context=ctx)
         cli = n.create_client(srv_type, name)
         assert cli.wait_for_service(timeout_sec=20), name
-        fut = cli.call_async(request)
         ex = rclpy.executors.SingleThreadedExecutor(context=ctx)
         ex.add_node(n)
-        ex.spin_until_future_complete(fut, timeout_sec=20)
-        return fut.result()
+        for _ in range(4):  # a fresh client's first response can be lost while discovery completes: ask again
+            fut = cli.call_async(request)
+            ex.spin_until_future_complete(fut, timeout_sec=5)
+            if fut.result() is not None:
+                return fut.result()
+        raise TimeoutError(f'no response from {name}')
     finally:
         rclpy.try_shutdown(context=ctx)
 
