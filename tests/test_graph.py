@@ -123,5 +123,7 @@ def test_sigkill_of_the_recorder_leaves_a_partial_bag_the_analysis_marks_truncat
     assert info.truncated
     ts = analysis.load_run(bag)
     assert ts.meta['truncated'] and 0 < len(ts.t) < 30000
+    assert ts.meta['truncated_at'] == ts.t[-1]
+    assert any(f'usable data end at t = {ts.t[-1]:.4f} s' in w for w in ts.meta['warnings'])
     summary = analysis.analyse(bag)
     assert summary['truncated'] and all(np.isfinite(summary['tracking']['mae']))

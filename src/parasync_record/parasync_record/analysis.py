@@ -562,14 +562,18 @@ def load_run(path: str | Path) -> TimeSeries:
         warnings.append(f'{missing_cmd} used tick(s) without a {tp.JOINT_COMMANDS} message (command = NaN)')
     truncated = bool(getattr(info, 'truncated', False))
     if truncated:
-        warnings.append('bag is truncated (no summary/footer): recorded until the recorder stopped')
+        last = f't = {int(used[-1]) * Ts:.4f} s (tick {int(used[-1])})' if used.size else 'before the first tick'
+        warnings.append(f'bag is truncated (no summary/footer): usable data end at {last}, '
+                        'where the recorder stopped')
     if complete is None:
         warnings.append('no run_complete event: the run may not have finished')
 
     meta = {'law': ctrl_info.get('law', 'unknown'), 'L1': run_info.get('L1'), 'servo_period': Ts,
             'sources': list(run_info.get('sources', [])), 'platform': run_info.get('platform'),
             'scenario': run_info.get('scenario', ''), 'command_limit': ctrl_info.get('command_limit'),
-            'ticks': N_declared, 'truncated': truncated, 'run_complete': complete is not None,
+            'ticks': N_declared, 'truncated': truncated,
+            'truncated_at': (int(used[-1]) * Ts if used.size else 0.0) if truncated else None,
+            'run_complete': complete is not None,
             'counts': counts, 'bag_counts': dict(getattr(info, 'counts', None) or {}),
             'has_task_reference': ref_t is not None, 'alignment': alignment, 'warnings': warnings,
             'path': str(path), 'source': 'bag', 'mode': run_info.get('mode', 'lockstep'),
