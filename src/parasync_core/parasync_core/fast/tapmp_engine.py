@@ -18,35 +18,48 @@ The reference numpy path (``runner.run(cfg)``: :mod:`parasync_core.plant`, :mod:
   same order (one ``rng.normal(0, σ, (N, 3))`` gives exactly the N successive ``rng.normal(0, σ, 3)`` of
   ``plant.measure``), so both paths see identical noise.
 
-Every expression keeps the reference's operand order; what can differ is the last bit of a 3×3 product or solve
-(numpy hands those to BLAS/LAPACK, here they are written out) and of sin/cos/tanh/arcsin (libm vs numpy). With
-quantization off the runs agree to ~1e-15 relative. With the 100 nm grating on, a sample whose unquantized value
-lies within ~1e-18 m of a rounding boundary (q/LSB at k + ½) may round the other way: then one encoder count
-differs and the two runs part by a sub-nm amount from there on. ``tests/test_fast_engine.py`` bounds both.
+- cabinet (``cabinet.Cabinet``, without injected faults): DAC saturation/quantization, and the trips that change
+  the physics (fatal following error, soft limit, non-finite command → amplifiers off, coasting or braking); the
+  events and status are then produced by the reference Cabinet itself (:func:`replay_cabinet`).
+
+**Equal bit for bit, not to rounding.** With the 100 nm grating the loop is blind below one LSB, and the
+platform's open-loop B mode amplifies any last-bit difference (×15 every 0.2 s in the default experiment) until
+an encoder reading rounds the other way, ≈ 1.6 s in: a port that agreed only to 1e-16 flipped 0.7 % of the
+counts of a 2.5 s run and moved SC–DC's MAE by 5e-4. So every expression keeps the reference's operand order,
+and where numpy does not compute an operation itself the same arithmetic is reproduced:
+
+- 3×3 products: OpenBLAS's FMA chains (``A @ v`` of a C-contiguous A is dgemv_t, ``Aᵀ @ v`` dgemv_n, ``Aᵀ @ B``
+  dgemm — the orders differ, see :func:`_gemv_c`, :func:`_gemv_tn`, :func:`_gemm_tn`);
+- ``np.linalg.solve``: OpenBLAS's dgesv for n = 3 (getf2 + getrs, :func:`_solve3`);
+- ``np.tanh`` and ``np.arcsin`` (numpy's own SIMD code, not libm's): numpy's inner loops themselves, called by
+  address through the NEP 43 hooks (:func:`numpy_loops`); sin and cos are libm's in both;
+- a numpy scalar's ``c ** 2`` (eq. 13): libm's pow, which is not always c·c.
+
+:func:`exactness_report` checks each of these against numpy on this machine, and ``tests/test_fast_engine.py``
+compares whole runs (arrays, events, status) for every law, plant option and cabinet trip.
 
 The compiled functions use ``cache=True`` (compiled once per installed source, ~10 s, then loaded from
-``__pycache__``) and ``nogil=True`` (:mod:`.batch` runs configurations on threads).
+``__pycache__``; the numpy-loop and pow addresses are arguments, so the cached code holds no process address)
+and ``nogil=True`` (:mod:`.batch` runs configurations on threads). All numba code is in this one file: numba's
+cache tracks only the file of a compiled function.
 """
 from __future__ import annotations
 
-import numpy as np
-from numba import njit
-
-from .. import plant as pl
 import ctypes
 import ctypes.util
 
+import numpy as np
 from llvmlite import ir
-from numba import types
+from numba import njit, types
 from numba.extending import intrinsic
 
+from .. import plant as pl
 from ..config import RunConfig, build_controller
 from ..control import compensation as comp
 from ..control import errors as err
 from ..control import feedback as fb
 from ..tapmp import kinematics as kin
 from ..tapmp.dynamics import MODELS, TapmpParams
-from ..timeseries import TimeSeries
 
 SQRT3 = 1.7320508075688772          # np.sqrt(3.0), as tapmp.kinematics (asserted below)
 S3 = SQRT3 / 3.0
@@ -72,7 +85,7 @@ F_B = 42                # 3: b of the coupling integral
 F_S = 45                # 9: S = I + diag(β) T (cross-coupled), row-major
 F_KT = 54               # 3: K_T of the dynamics compensation
 F_MBAR = 57             # 3: M̄ of TDE
-F_FWARN = 60            # 3: cabinet following-error warning level (replayed in Python, kept for completeness)
+F_FWARN = 60            # 3: cabinet following-error warning level (marks the ticks to replay)
 F_FFATAL = 63           # 3: following-error fatal level
 F_SMIN = 66             # 3: soft limits
 F_SMAX = 69             # 3
@@ -836,10 +849,6 @@ def exactness_report(n: int = 2000, seed: int = 0) -> dict[str, float]:
 
 
 # --- one run --------------------------------------------------------------------------------------------------
-
-def allocate(N: int) -> tuple[np.ndarray, ...]:
-    return tuple(np.empty((N, 3)) for _ in range(4))
-
 
 def fill(cfg: RunConfig, ref: dict[str, np.ndarray], cab, q_meas: np.ndarray, command: np.ndarray,
          applied: np.ndarray, x_true: np.ndarray) -> None:
