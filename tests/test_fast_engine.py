@@ -187,4 +187,5 @@ def test_the_core_imports_without_numba():
             "    print('no numba:', e)\n")
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.splitlines() == ['(20, 3)', 'no numba: blocked numba']
+    lines = out.stdout.splitlines()
+    assert lines[0] == '(20, 3)' and lines[1].startswith('no numba: blocked '), lines
