@@ -1,0 +1,172 @@
+"""ParaSync benchmark: every speed figure of issue 7 with its ratio to a baseline measured in the same run.
+
+    scripts/bench [--ticks 5000] [--skip graph,recorder,analysis,core]
+
+1. baseline   a bare lock-step ping-pong between two rclpy processes (`rclpy.spin_once`, JointState, RELIABLE)
+2. graph      the default TAPMP experiment through the node graph at 10 kHz servo, recorder on; ticks/s,
+              real-time factor, ratio to the baseline, and whether the bag holds every published message
+3. core       in-process µs/tick and real-time factor (`parasync-bench`)
+4. recorder   messages/s the recorder takes from an unpaced publisher, nothing dropped
+5. analysis   seconds to analyse a bag of ≈ 1,000,000 messages
+
+A benchmark, not a test: it asserts nothing about speed. DDS stays on localhost, each part in its own domain.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+PINGPONG = r'''
+import sys, time, rclpy
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import JointState
+role, n = sys.argv[1], int(sys.argv[2])
+rclpy.init()
+node = rclpy.create_node('pp_' + role)
+q = QoSProfile(depth=10)
+out, inp = ('/pp_ping', '/pp_pong') if role == 'ping' else ('/pp_pong', '/pp_ping')
+pub = node.create_publisher(JointState, out, q)
+got = []
+node.create_subscription(JointState, inp, lambda m: got.append(m), q)
+while pub.get_subscription_count() < 1 or node.count_publishers(inp) < 1:
+    rclpy.spin_once(node, timeout_sec=0.05)
+time.sleep(0.5)
+msg = JointState(name=['q1', 'q2', 'q3'], position=[0.0] * 3, velocity=[0.0] * 3, effort=[0.0] * 3)
+if role == 'ping':
+    t0 = time.perf_counter()
+    for k in range(n):
+        msg.header.stamp.nanosec = k
+        pub.publish(msg)
+        while not got:
+            rclpy.spin_once(node, timeout_sec=1.0)
+        got.clear()
+    print(n / (time.perf_counter() - t0))
+else:
+    for k in range(n):
+        while not got:
+            rclpy.spin_once(node, timeout_sec=1.0)
+        got.clear()
+        pub.publish(msg)
+    time.sleep(0.5)
+'''
+
+
+def env(domain: int) -> dict:
+    return {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'ROS_DOMAIN_ID': str(domain)}
+
+
+def baseline(n: int) -> float:
+    """Round trips per second of the plain spin_once ping-pong."""
+    e = env(190 + os.getpid() % 9)
+    pong = subprocess.Popen([sys.executable, '-c', PINGPONG, 'pong', str(n)], env=e)
+    ping = subprocess.run([sys.executable, '-c', PINGPONG, 'ping', str(n)], env=e, capture_output=True,
+                          text=True, timeout=300)
+    pong.wait(timeout=60)
+    return float(ping.stdout.strip())
+
+
+def graph(ticks: int, tmp: Path) -> dict:
+    """The default experiment (SC–DC) through the graph, recorder on."""
+    from parasync_record import bag_reader
+    short = tmp / 'bench.yaml'
+    short.write_text(f'/**:\n  ros__parameters:\n    duration: {ticks * 1e-4!r}\n')
+    bag = tmp / 'graph.mcap'
+    out = subprocess.run(['bash', str(ROOT / 'scripts' / 'run_experiment.sh'), '--no-analysis', '--bag', str(bag),
+                          str(ROOT / 'config' / 'tapmp_sim.yaml'), str(ROOT / 'config' / 'laws' / 'sc_dc.yaml'),
+                          str(short)], capture_output=True, text=True, timeout=3600)
+    m = re.search(r'run complete: (\d+) ticks in ([\d.]+) s', (tmp / 'graph.logs' / 'plant.log').read_text())
+    published: dict[str, int] = {}
+    for _, _, _, msg in bag_reader.read_messages(bag, topics=['/parasync/events']):
+        ev = json.loads(msg.data)
+        if ev['event'] == 'published':
+            for t, c in ev['counts'].items():
+                published[t] = published.get(t, 0) + c
+    counts = bag_reader.topic_counts(bag)
+    return {'rc': out.returncode, 'ticks_per_s': int(m.group(1)) / float(m.group(2)),
+            'complete': all(counts.get(t) == c for t, c in published.items())}
+
+
+def core(seconds: float) -> dict:
+    from parasync_core.bench import measure
+    paths = [str(ROOT / 'config' / 'tapmp_sim.yaml')]
+    return {law: measure(paths, law, seconds) for law in ('apd_dc', 'sc_dc')}
+
+
+def recorder(count: int, tmp: Path) -> float:
+    """Messages per second the recorder takes from an unpaced publisher (count ticks × 2 messages)."""
+    e = env(180 + os.getpid() % 9)
+    bag = tmp / 'rec.mcap'
+    rec = subprocess.Popen([str(BIN / 'recorder_node'), '--ros-args', '-p', f'output:={bag}',
+                            '-p', 'expect_nodes:=[fake]', '-p', 'timeout:=20.0'], env=e,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, '-m', 'parasync_record.fake_publisher', '--count', str(count)], env=e,
+                   check=True, timeout=600, stdout=subprocess.DEVNULL)
+    rec.wait(timeout=600)
+    wall = time.perf_counter() - t0
+    from parasync_record import bag_reader
+    n = sum(bag_reader.topic_counts(bag).values())
+    return n / wall, n
+
+
+def analysis(ticks: int, tmp: Path) -> tuple[float, int]:
+    """Seconds to analyse an exported bag of ≈ 3 messages per tick (+ references)."""
+    from parasync_core.timeseries import TimeSeries
+    from parasync_record import analysis as an
+    from parasync_record.export import write_timeseries_bag
+    from parasync_record import bag_reader
+    t = np.arange(ticks) * 1e-4
+    x = np.stack([0.01 * np.sin(t), 0.01 * np.cos(t) - 0.01, 0.05 * np.sin(t)], -1)
+    from parasync_core.tapmp.kinematics import joint_reference
+    q, qd, qdd = joint_reference(x, x * 0, x * 0, 0.09)
+    ts = TimeSeries(t, q + 1e-6, q, qd, qdd, x, x * 0, x * 0, q * 0, q * 0, x, {'L1': 0.09, 'servo_period': 1e-4})
+    bag = tmp / 'big.mcap'
+    write_timeseries_bag(ts, bag, 'sc_dc', chunk_size=500)
+    n = sum(bag_reader.topic_counts(bag).values())
+    t0 = time.perf_counter()
+    an.analyse(bag)
+    return time.perf_counter() - t0, n
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--ticks', type=int, default=5000, help='graph run length in 10 kHz ticks')
+    ap.add_argument('--skip', default='', help='comma-separated parts to skip')
+    a = ap.parse_args()
+    skip = set(filter(None, a.skip.split(',')))
+    with tempfile.TemporaryDirectory() as d:
+        tmp = Path(d)
+        base = baseline(3000)
+        print(f'baseline  spin_once ping-pong, 2 processes:      {base:8.0f} round trips/s')
+        if 'graph' not in skip:
+            g = graph(a.ticks, tmp)
+            print(f'graph     lock-step TAPMP, recorder on:          {g["ticks_per_s"]:8.0f} ticks/s '
+                  f'(real-time factor {g["ticks_per_s"] / 1e4:.3f}, {g["ticks_per_s"] / base:.2f}× baseline, '
+                  f'bag {"complete" if g["complete"] else "INCOMPLETE"}, run exit {g["rc"]})')
+        if 'core' not in skip:
+            for law, (us, rtf) in core(0.2).items():
+                print(f'core      in-process {law:7s}:                   {us:8.1f} µs/tick '
+                      f'({rtf:.3f}× real time, {1e6 / us / base:.2f}× baseline rate)')
+        if 'recorder' not in skip:
+            rate, n = recorder(50000, tmp)
+            print(f'recorder  unpaced publisher:                     {rate:8.0f} messages/s ({n} recorded, '
+                  f'{rate / base:.2f}× baseline rate)')
+        if 'analysis' not in skip:
+            secs, n = analysis(333_000, tmp)
+            print(f'analysis  bag of {n} messages:               {secs:8.2f} s ({n / secs:,.0f} messages/s)')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
