@@ -167,6 +167,9 @@ def test_bench_prints_every_figure(capsys):
     out = capsys.readouterr().out
     for label in ('reference', 'fast', 'speed-up', 'real time', 'batch of 2', 'single fast run', 'bit for bit'):
         assert label in out, out
+    us, rtf = bench.measure([BASE], 'sc_dc', 0.01, engine='numba')   # the helpers scripts/bench calls
+    agg, threads = bench.measure_batch([BASE], 'sc_dc', 0.01, size=2)
+    assert us > 0 and rtf > 0 and agg > 0 and threads >= 1
 
 
 def test_the_core_imports_without_numba():

@@ -61,11 +61,27 @@ def sweep(cfg: RunConfig, n: int) -> list[RunConfig]:
     return out
 
 
-def measure(paths: list[str], law: str, seconds: float) -> tuple[float, float]:
-    """(µs per tick, simulated seconds per wall second) of one reference in-process run."""
+def measure(paths: list[str], law: str, seconds: float, engine: str = 'numpy') -> tuple[float, float]:
+    """(µs per tick, simulated seconds per wall second) of one in-process run with ``engine``; the numba engine
+    is called once first (compile or cache load) and timed as the best of three."""
     cfg = with_law(paths, law, seconds)
-    wall, _, _ = timed(lambda: runner.run(cfg))
+    run = lambda: runner.run(cfg, engine=engine)  # noqa: E731
+    if engine != 'numpy':
+        run()
+    wall, _, _ = timed(run, 1 if engine == 'numpy' else 3)
     return wall / cfg.plant.ticks * 1e6, seconds / wall
+
+
+def measure_batch(paths: list[str], law: str, seconds: float, size: int = 16,
+                  workers: int | None = None) -> tuple[float, int]:
+    """(aggregate simulated seconds per wall second, threads) of a batch of ``size`` runs of ``seconds``
+    (a ±20 % sweep of the law's first gain, parasync_core.fast.batch), best of three after a warm-up."""
+    from .fast import batch
+    cfgs = sweep(with_law(paths, law, seconds), size)
+    n = min(workers or batch.default_workers(), len(cfgs))
+    batch.run_batch(cfgs[:1], workers=1)
+    wall, _, _ = timed(lambda: batch.run_batch(cfgs, workers=n), 3)
+    return size * seconds / wall, n
 
 
 def main(argv: list[str] | None = None) -> int:
