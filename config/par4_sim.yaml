@@ -66,7 +66,7 @@ plant:
 
 controller:
   ros__parameters:
-    law: spd_tde                  # pd | spd | spd_tde (config/laws/*.yaml)
+    law: spd_tde                  # pd | spd | spd_tde (001); apd_dc | sc_dc | sc_tde (config/laws/*.yaml)
     command_limit: [8.0, 8.0, 8.0, 8.0]   # V: the amplifier's analog torque input range (TDE sees the clipped value)
     model:                        # the controller's nominal robot (CAD values, no payload): eq. 25 check
       body: {arm_mass: 0.7, arm_com: 0.09, arm_inertia: 8.0e-3, forearm_mass: 0.2, elbow_fraction: 0.5,
@@ -85,6 +85,20 @@ controller:
         kd_star: [400.0, 400.0, 395.0, 390.0]       # K_D* [1/s]
         beta_star: [0.15, 0.15, 0.15, 0.15]         # β*
         M_bar: [0.0006, 0.0006, 0.0006, 0.0006]     # M̄ [V·s²/rad]; L = Ts = 0.005 s
+      # 000's laws on the Par4 (README "Every controller on both platforms"), dynamics compensation from model.*:
+      apd_dc: {kp: [55.0, 55.0, 53.5, 40.0], kv: [0.5, 0.5, 0.45, 0.25], K_T1: [1.0, 1.0, 1.0, 1.0]}   # PD + model
+      sc_dc:                      # Λv D = K_P1 (PD's stiffness), Λv = K_D1; Λp, B by trial
+        lambda_p: [20.0, 20.0, 20.0, 20.0]
+        lambda_v: [0.5, 0.5, 0.45, 0.25]
+        B: [5.0, 5.0, 5.0, 5.0]
+        D: [110.0, 110.0, 118.9, 160.0]
+        K_T: [1.0, 1.0, 1.0, 1.0]
+      sc_tde:                     # SPD–TDE's scale: Λv = M̄ K_D*, Λv D = M̄ K_P*
+        lambda_p: [0.5, 0.5, 0.5, 0.5]
+        lambda_v: [0.24, 0.24, 0.24, 0.24]
+        B: [1.0, 1.0, 1.0, 1.0]
+        D: [10.5, 10.5, 10.5, 10.5]
+        M_bar: [0.0006, 0.0006, 0.0006, 0.0006]
 
 trajectory:
   ros__parameters:

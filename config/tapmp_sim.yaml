@@ -70,6 +70,18 @@ controller:
         kp: [8000.0, 8000.0, 8850.0]
         kv: [150.0, 158.5, 108.5]
         K_T1: [1.0, 1.0, 1.0]
+      # 001's laws on the TAPMP (README "Every controller on both platforms"): the APD–DC stiffness and damping,
+      # SPD–TDE with K_P = M̄ K_P*, K_D = M̄ K_D* (001 Remark 3) and M̄ = 3 kg (eq. 25: ‖I − M⁻¹M̄‖ = 0.65 at home)
+      pd: {kp: [8000.0, 8000.0, 8850.0], kd: [150.0, 158.5, 108.5]}
+      spd: {kp: [8000.0, 8000.0, 8850.0], kd: [150.0, 158.5, 108.5], beta: [0.2, 0.2, 0.2]}
+      spd_tde: {kp_star: [2666.7, 2666.7, 2950.0], kd_star: [50.0, 52.83, 36.17], beta_star: [0.2, 0.2, 0.2],
+                M_bar: [3.0, 3.0, 3.0]}
+      sc_tde:                     # SC–DC's coupling with time-delay estimation instead of the model (000's future work)
+        lambda_p: [8000.0, 8000.0, 8850.0]
+        lambda_v: [150.0, 158.5, 108.5]
+        B: [0.0005, 8.1, 1.5]
+        D: [200.0, 200.0, 200.0]
+        M_bar: [3.0, 3.0, 3.0]
 
 trajectory:
   ros__parameters:

@@ -1,4 +1,6 @@
-"""``parasync-sim``: validate configurations, or run them in-process and print the Tables 1–3 statistics.
+"""``parasync-sim``: validate configurations, or run them in-process and print the error statistics.
+
+000 Tables 1–3 statistics on the TAPMP, 001 Tables 3–8 (RMSE in degrees) on the Par4.
 
     parasync-sim --check CONFIG.yaml [...]           validate only (exit 2 with the offending file/node/key)
     parasync-sim CONFIG.yaml [...] [--save RUN.npz] [--bag RUN.mcap]
@@ -19,12 +21,26 @@ from .config import ConfigError, load_run
 
 
 def _table(summary: dict) -> str:
+    """TAPMP: STD and MAE in µm (000's tables)."""
     rows = []
     for group, unit in (('tracking', 'µm'), ('synchronization', 'µm'), ('task', 'µm, µm, µrad')):
         s = summary[group]
         rows.append(f'{group:16s} STD {np.round(np.array(s["std"]) * 1e6, 3)}  '
                     f'MAE {np.round(np.array(s["mae"]) * 1e6, 3)}  [{unit}]')
     return '\n'.join(rows)
+
+
+def _table_par4(summary: dict) -> str:
+    """Par4: RMSE in degrees (001's tables), joints and adjacent pairs 1-2, 2-3, 3-4, 4-1."""
+    return '\n'.join(f'{group:16s} RMSE {np.round(np.degrees(summary[group]["rmse"]), 4)}  [deg]'
+                     for group in ('tracking', 'synchronization'))
+
+
+def summary_table(ts) -> str:
+    """The run's error statistics in its platform's layout."""
+    if ts.meta.get('platform') == 'par4':
+        return _table_par4(metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas)))
+    return _table(metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref, ts.meta['L1'])))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -48,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     sim = cfg.plant.ticks * cfg.plant.params.servo_period
     print(f'{cfg.controller.law}: {cfg.plant.ticks} ticks, {sim:.3f} s simulated in {wall:.2f} s '
           f'({sim / wall:.2f}× real time)')
-    print(_table(metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref, ts.meta['L1']))))
+    print(summary_table(ts))
     if a.save:
         ts.save(a.save)
     if a.bag:

@@ -403,6 +403,9 @@ def build_controller(setup: ControllerSetup) -> Controller:
     """Compose the law from shared parts — each paper's controller is a configuration of these."""
     g, p = setup.parts['gains'], setup.parts
     dyn_comp = lambda K: comp.TapmpDynamicsCompensation(K, p['model'], p['model_form'])  # noqa: E731
+    if p.get('platform') == 'par4':
+        from .par4.compensation import Par4DynamicsCompensation
+        dyn_comp = lambda K: Par4DynamicsCompensation(K, p['model'])  # noqa: E731
     shaper, feedback, compensation = {
         'apd_dc': lambda: (err.TrackingError(), fb.PDFeedback(g['kp'], g['kv']), dyn_comp(g['K_T1'])),
         'sc_dc': lambda: (err.CouplingIntegralError(g['B']), fb.SyncFeedback(g['lambda_v'], g['lambda_p'], g['D']),

@@ -1,0 +1,1 @@
+controller: {ros__parameters: {law: sc_tde}}
