@@ -22,6 +22,8 @@ from . import kinematics as kin
 class Par4DynamicsCompensation:
     """u_comp = K_T τ_d / (n k_V) (module doc)."""
 
+    STATE = ('pose',)   # the FK warm start survives a gain change (Controller.retune)
+
     def __init__(self, K_T: np.ndarray, model: dyn.Par4Model):
         self.K_T = np.asarray(K_T, dtype=float)
         self.model = model
