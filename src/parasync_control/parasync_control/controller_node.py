@@ -48,6 +48,8 @@ class ControllerNode(graph.GraphNode):
         self.subscribe(JointState, topics.JOINT_STATES, self.on_state)
         for topic, space in ((topics.REFERENCE_JOINT, 'joint'), (topics.REFERENCE_TASK, 'task')):
             self.subscribe(JointTrajectory, topic, lambda m, s=space: self.on_reference(m, s))
+        if opts.wait == 'waitset':
+            self.use_waitset()
 
     def on_set_parameters(self, changes) -> SetParametersResult:
         """Validate a gain change with the same builders as start-up; apply it from the next tick on."""

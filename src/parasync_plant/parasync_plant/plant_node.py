@@ -67,6 +67,8 @@ class PlantNode(graph.GraphNode):
         self.create_service(Trigger, '~/enable', lambda req, res: self.request(res, 'enable'))
         for f in self.setup.safety.faults:
             self.create_service(Trigger, f'~/fault/{f.name}', lambda req, res, n=f.name: self.request(res, 'fault', n))
+        if self.g.wait == 'waitset':
+            self.use_waitset()
 
     # -- callbacks ----------------------------------------------------------------------------------------
     def on_command(self, msg: JointState) -> None:

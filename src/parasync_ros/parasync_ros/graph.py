@@ -12,6 +12,7 @@ import json
 import sys
 import time
 from collections.abc import Callable
+from contextlib import ExitStack
 from dataclasses import dataclass
 
 import rclpy
@@ -26,6 +27,35 @@ from . import params
 from .qos import profile
 
 
+EXECUTOR_EVERY = 0.05   # s of wall time between executor passes when waiting with the wait set
+
+
+class WaitSet:
+    """One rcl wait set over a node's subscriptions, built once (rclpy's executor rebuilds its own on every
+    spin_once). Internal rclpy API, hence this wrapper; ``of`` returns None where it is missing."""
+
+    def __init__(self, node: Node, impl) -> None:
+        self.subs = list(node.subs.values())
+        self.ws = impl.WaitSet(len(self.subs), 0, 0, 0, 0, 0, node.context.handle)
+
+    @classmethod
+    def of(cls, node: Node) -> 'WaitSet | None':
+        try:
+            from rclpy.impl.implementation_singleton import rclpy_implementation as impl
+            return cls(node, impl)
+        except (ImportError, AttributeError, TypeError):  # pragma: no cover - other rclpy versions
+            return None
+
+    def wait(self, timeout: float) -> None:
+        """Block until a subscription has data or ``timeout`` s passed (handles held only meanwhile)."""
+        with ExitStack() as held:
+            self.ws.clear_entities()
+            for sub in self.subs:
+                held.enter_context(sub.handle)
+                self.ws.add_subscription(sub.handle)
+            self.ws.wait(int(timeout * 1e9))
+
+
 @dataclass(frozen=True)
 class GraphOptions:
     """The ``graph.*`` keys: how the nodes find each other (not part of the numerics).
@@ -38,6 +68,10 @@ class GraphOptions:
                           'realtime' (the plant runs on the wall clock and applies the newest command)
     graph.publish_every   int, real time: /joint_states every this many servo ticks
     graph.diagnostics_every  int, /diagnostics every this many ticks
+    graph.wait            how a node waits for its next message: 'waitset' (default: one rcl wait set built
+                          once, messages taken straight from the subscriptions, the executor only every 50 ms
+                          for services; about ⅓ less Python per message) or 'executor' (rclpy's
+                          SingleThreadedExecutor.spin_once for everything)
     graph.clock_every     int, the plant publishes /clock every this many ticks (and at the last one).
                           Lock-step logic never reads a clock — ticks come from message stamps — so /clock only
                           drives the nodes' ROS time (logging, timers); every /clock message wakes every
@@ -52,6 +86,7 @@ class GraphOptions:
     mode: str = 'lockstep'
     publish_every: int = 1
     diagnostics_every: int = 1000
+    wait: str = 'waitset'
 
     @classmethod
     def read(cls, flat: Flat) -> 'GraphOptions':
@@ -63,7 +98,8 @@ class GraphOptions:
                    r.get('graph.progress_every', d.progress_every), r.get('graph.timeout', d.timeout),
                    r.get('graph.clock_every', d.clock_every, int), r.get('graph.mode', d.mode, str),
                    r.get('graph.publish_every', d.publish_every, int),
-                   r.get('graph.diagnostics_every', d.diagnostics_every, int))
+                   r.get('graph.diagnostics_every', d.diagnostics_every, int), r.get('graph.wait', d.wait, str))
+        r.require('graph.wait', opts.wait in ('waitset', 'executor'), "'waitset' or 'executor'", opts.wait)
         for key in ('clock_every', 'publish_every', 'diagnostics_every'):
             r.require(f'graph.{key}', getattr(opts, key) >= 1, 'an integer ≥ 1', getattr(opts, key))
         r.require('graph.timeout', opts.timeout > 0, 'a time > 0 [s]', opts.timeout)
@@ -88,6 +124,8 @@ class GraphNode(Node):
         self.peer_events: list[dict] = []
         self.published: dict[str, int] = {}
         self.timeout = GraphOptions.timeout
+        self.waitset: WaitSet | None = None
+        self.executor_at = 0.0
 
     def subscribe(self, msg_type, topic: str, callback: Callable) -> None:
         """Subscribe with the graph's QoS for ``topic``; every message counts as activity (see spin_until)."""
@@ -125,7 +163,24 @@ class GraphNode(Node):
                 seen, deadline = self.activity, time.monotonic() + timeout
             elif time.monotonic() > deadline:
                 raise TimeoutError(f'{self.get_name()}: nothing received for {timeout:.0f} s while waiting for {what}')
-            self.executor_.spin_once(timeout_sec=0.05)
+            self.pump(0.05)
+
+    def use_waitset(self) -> None:
+        """From now on wait with one rcl wait set over our subscriptions (call after creating them all)."""
+        self.waitset = WaitSet.of(self)
+
+    def pump(self, timeout: float) -> None:
+        """Wait up to ``timeout`` s for a message and process what arrived (wait set or executor)."""
+        if self.waitset is None:
+            self.executor_.spin_once(timeout_sec=timeout)
+            return
+        now = time.monotonic()
+        if now - self.executor_at > EXECUTOR_EVERY:   # services, parameters, sim time
+            self.executor_at = now
+            self.executor_.spin_once(timeout_sec=0)
+        self.waitset.wait(timeout)
+        for topic, sub in self.subs.items():
+            self.take_all(topic, sub.msg_type)
 
     def take_all(self, topic: str, msg_type) -> int:
         """Take every message waiting on our subscription to ``topic`` and run its callback, without the
@@ -150,7 +205,7 @@ class GraphNode(Node):
             left = deadline - time.monotonic()
             if left <= 0:
                 return False
-            self.executor_.spin_once(timeout_sec=min(left, 0.05))
+            self.pump(min(left, 0.05))
         return True
 
     def wait_for_subscribers(self, publishers: dict, expected: int, timeout: float | None = None) -> None:

@@ -49,6 +49,8 @@ class TrajectoryNode(graph.GraphNode):
         self.pubs = {topics.REFERENCE_JOINT: self.publisher(JointTrajectory, topics.REFERENCE_JOINT),
                      topics.REFERENCE_TASK: self.publisher(JointTrajectory, topics.REFERENCE_TASK)}
         self.subscribe(Clock, topics.CLOCK, self.on_clock)
+        if opts.wait == 'waitset':
+            self.use_waitset()
 
     def on_clock(self, msg: Clock) -> None:
         self.clock_tick = tick_of(msg.clock, self.tick_ns)
