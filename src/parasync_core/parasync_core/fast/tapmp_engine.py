@@ -444,11 +444,9 @@ def _cx(C2, v0, v1, v2):
 
 
 @njit(cache=True)
-def _plant_accel(x2, v0, v1, v2, f0, f1, f2, P, exact, coulomb, brake, L, io, hd, powfn):
+def _plant_accel(s, c, v0, v1, v2, f0, f1, f2, P, exact, coulomb, brake, L, io, hd, powfn):
     """ẍ of the plant under motor forces f: plant.derivative + dynamics.accel, ẍ = M⁻¹ (Jᵀ(f + f_fr) − C ẋ − G);
-    ``brake``: the amplifiers are off and short the windings, f_fr gets −c_brake q̇."""
-    c = np.cos(x2)
-    s = np.sin(x2)
+    ``s``, ``c`` = sin B, cos B; ``brake``: the amplifiers are off and short the windings, f_fr gets −c_brake q̇."""
     J = _jac(c, s, P[F_BODY + 5])
     qd0, qd1, qd2 = _gemv_c(J, v0, v1, v2)                          # q̇ = J ẋ
     r0 = -P[F_VISC] * qd0                                           # −c_v q̇ − F_c tanh(q̇ / v_s)
@@ -705,12 +703,15 @@ def simulate(P, I, rq, rqd, rqdd, rx, rxd, rxdd, noise, y0, L, powfn, q_meas, co
         applied[k, 0] = f0
         applied[k, 1] = f1
         applied[k, 2] = f2
-        for _ in range(substeps):          # integrators.rk4 on y = (x, ẋ); ẍ depends on x through B only
+        for sub in range(substeps):        # integrators.rk4 on y = (x, ẋ); ẍ depends on x through B only
             # stage j evaluates f at y + c_j h k_(j−1) (c = 0, ½, ½, 1) and adds w_j k_j (w = 1, 2, 2, 1) in the
             # order of (h / 6)(k1 + 2 k2 + 2 k3 + k4); k_j = (w, ẍ(y_B, w))
             yB, w0, w1, w2 = x2, v0, v1, v2
             for j in range(4):
-                a0, a1, a2 = _plant_accel(yB, w0, w1, w2, f0, f1, f2, P, pexact, coulomb, braking, L, io, hd,
+                if j > 0 or sub > 0:       # stage 1 of the first substep is at the pose just measured
+                    s = np.sin(yB)
+                    c = np.cos(yB)
+                a0, a1, a2 = _plant_accel(s, c, w0, w1, w2, f0, f1, f2, P, pexact, coulomb, braking, L, io, hd,
                                           powfn)
                 if j == 0:
                     sx0, sx1, sx2, sv0, sv1, sv2 = w0, w1, w2, a0, a1, a2
