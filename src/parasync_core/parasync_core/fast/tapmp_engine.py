@@ -304,7 +304,7 @@ def _gemv_tn(A, v0, v1, v2):
             _fma(A[8], v2, _fma(A[5], v1, A[2] * v0)))
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _gemm_tn(A, B):
     """Aᵀ @ B, 3×3 (BLAS dgemm): out_ij = FMA chain over k = 0, 1, 2 of A_ki B_kj."""
     return (_fma(A[6], B[6], _fma(A[3], B[3], A[0] * B[0])),
@@ -318,7 +318,7 @@ def _gemm_tn(A, B):
             _fma(A[8], B[8], _fma(A[5], B[5], A[2] * B[2])))
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _solve3(A, b0, b1, b2):
     """np.linalg.solve(A, b) for a 3×3 A (row-major tuple) as OpenBLAS's dgesv computes it.
 
@@ -405,7 +405,7 @@ def _jac(c, s, L1):
     return (1.0, S3, L1 * (S3 * c + s), 1.0, 0.0, 0.0, 1.0, -S3, L1 * (S3 * c - s))
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _mass_coriolis(c, s, Bd, P, o, exact, powfn):
     """M(x) (row-major) and the third column of C(x, ẋ) (its other columns are zero in both forms).
 
@@ -443,7 +443,7 @@ def _cx(C2, v0, v1, v2):
     return _fma(C2, v2, _fma(0.0, v0, 0.0 * v1))
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _plant_accel(s, c, v0, v1, v2, f0, f1, f2, P, exact, coulomb, brake, L, io, hd, powfn):
     """ẍ of the plant under motor forces f: plant.derivative + dynamics.accel, ẍ = M⁻¹ (Jᵀ(f + f_fr) − C ẋ − G);
     ``s``, ``c`` = sin B, cos B; ``brake``: the amplifiers are off and short the windings, f_fr gets −c_brake q̇."""
@@ -470,7 +470,7 @@ def _plant_accel(s, c, v0, v1, v2, f0, f1, f2, P, exact, coulomb, brake, L, io, 
                    u2 - _cx(C22, v0, v1, v2) - 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _dynamics_compensation(q0, q1, q2, qd0, qd1, qd2, xdr0, xdr1, xdr2, xddr0, xddr1, xddr2, P, exact, L, io,
                            hd, powfn):
     """u_d = J⁻ᵀ(x) (M(x) ẍ_d + C(x, ẋ) ẋ_d + G), x = FK(q) (eq. 1), ẋ = J⁻¹(x) q̇ (compensation + feedforward)."""
