@@ -98,9 +98,11 @@ def graph(ticks: int, tmp: Path) -> dict:
 
 
 def core(seconds: float) -> dict:
-    from parasync_core.bench import measure
+    """Per law: reference numpy path, compiled engine (same numbers bit for bit) and a batch of 16."""
+    from parasync_core.bench import measure, measure_batch
     paths = [str(ROOT / 'config' / 'tapmp_sim.yaml')]
-    return {law: measure(paths, law, seconds) for law in ('apd_dc', 'sc_dc')}
+    return {law: {'numpy': measure(paths, law, seconds), 'numba': measure(paths, law, 2.5, engine='numba'),
+                  'batch': measure_batch(paths, law, 2.5)} for law in ('apd_dc', 'sc_dc')}
 
 
 def recorder(count: int, tmp: Path) -> float:
@@ -155,9 +157,13 @@ def main() -> int:
                   f'(real-time factor {g["ticks_per_s"] / 1e4:.3f}, {g["ticks_per_s"] / base:.2f}× baseline, '
                   f'bag {"complete" if g["complete"] else "INCOMPLETE"}, run exit {g["rc"]})')
         if 'core' not in skip:
-            for law, (us, rtf) in core(0.2).items():
-                print(f'core      in-process {law:7s}:                   {us:8.1f} µs/tick '
-                      f'({rtf:.3f}× real time, {1e6 / us / base:.2f}× baseline rate)')
+            for law, r in core(0.2).items():
+                (us, rtf), (fus, frtf), (agg, threads) = r['numpy'], r['numba'], r['batch']
+                print(f'core      in-process {law:7s} numpy:             {us:8.1f} µs/tick ({rtf:.3f}× real time)')
+                print(f'core      in-process {law:7s} numba:             {fus:8.2f} µs/tick ({frtf:.1f}× real time, '
+                      f'{us / fus:.0f}× numpy, {1e6 / fus / base:.0f}× baseline rate)')
+                print(f'core      batch of 16 {law:7s} ({threads} threads):  {agg:8.1f} simulated s per wall s '
+                      f'({agg / frtf:.2f}× one compiled run)')
         if 'recorder' not in skip:
             rate, n = recorder(50000, tmp)
             print(f'recorder  unpaced publisher:                     {rate:8.0f} messages/s ({n} recorded, '
