@@ -69,3 +69,27 @@ def test_gain_change_mid_run_is_validated_applied_and_recorded(tmp_path, monkeyp
     assert 0 < k < len(r.t)
     np.testing.assert_array_equal(g.command[:k], r.command[:k])      # identical up to the change …
     assert not np.array_equal(g.command[k], r.command[k])            # … and the new gains act from tick k
+
+
+def test_descriptors_carry_meaning_unit_range_and_read_only():
+    import rclpy
+    from rclpy.node import Node
+    from parasync_core.config import load_param_files
+    from parasync_ros.params import redeclare_described
+    from conftest import CONFIG
+    flat = load_param_files([str(CONFIG / 'tapmp_sim.yaml')])['plant']
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=150 + os.getpid() % 40)
+    try:
+        node = Node('plant', context=ctx, parameter_overrides=[
+            rclpy.parameter.Parameter(k, value=v) for k, v in flat.values.items()],
+            automatically_declare_parameters_from_overrides=True)
+        redeclare_described(node, flat, lambda key: False)
+        d = node.describe_parameter('substeps')
+        assert d.read_only and d.integer_range[0].from_value == 1 and 'RK4' in d.description
+        d = node.describe_parameter('viscous')
+        assert 'N·s/m' in d.description and d.read_only
+        r = node.set_parameters([rclpy.parameter.Parameter('seed', value=3)])
+        assert not r[0].successful                                 # read-only during a run
+    finally:
+        rclpy.try_shutdown(context=ctx)

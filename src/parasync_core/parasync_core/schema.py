@@ -103,6 +103,18 @@ DESCRIPTIONS: dict[str, str] = {
 }
 
 
+#: Ranges of scalar parameters, for the descriptors (``ros2 param describe`` shows them). The core's builders
+#: check them too (and everything a range cannot say: array lengths, positivity of each element, eq. 25).
+RANGES: dict[str, tuple[float, float]] = {
+    'servo_period': (1e-6, 1.0), 'duration': (1e-6, 1e6), 'substeps': (1, 1000), 'command_delay': (0, 1000),
+    'seed': (0, 2 ** 31 - 1), 'coulomb_velocity': (1e-12, 1e3), 'force_per_command_unit': (1e-12, 1e12),
+    'encoder_lsb': (0.0, 1.0), 'noise_std': (0.0, 1.0), 'chunk_points': (1, 1_000_000), 'lead_chunks': (1, 10_000),
+    'safety.watchdog_ticks': (0, 1_000_000), 'safety.command_wait': (1e-6, 3600.0), 'dac.bits': (0, 32),
+    'graph.timeout': (1e-3, 1e6), 'graph.clock_every': (1, 1_000_000), 'graph.publish_every': (1, 1_000_000),
+    'graph.diagnostics_every': (1, 10_000_000), 'graph.progress_every': (0.0, 1e6),
+}
+
+
 def describe(key: str) -> str:
     """The description of a flattened parameter name ('' if none is known)."""
     if key in DESCRIPTIONS:

@@ -12,10 +12,10 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
 from parasync_core.config import ConfigError, Flat, load_param_files
-from parasync_core.schema import describe
+from parasync_core.schema import RANGES, describe
 
 
 def params_files(argv: list[str]) -> list[str]:
@@ -57,8 +57,21 @@ def redeclare_described(node, flat: Flat, tunable: Callable[[str], bool]) -> Non
     for key in flat.values:
         value = node.get_parameter(key).value
         node.undeclare_parameter(key)
-        node.declare_parameter(key, value, ParameterDescriptor(
-            name=key, description=describe(key), read_only=not tunable(key)))
+        node.declare_parameter(key, value, descriptor(key, value, read_only=not tunable(key)))
+
+
+def descriptor(key: str, value: Any, read_only: bool) -> ParameterDescriptor:
+    """Description and unit from parasync_core.schema, and the key's range for a scalar number."""
+    d = ParameterDescriptor(name=key, description=describe(key), read_only=read_only)
+    lo_hi = RANGES.get(key)
+    if lo_hi is None:
+        return d
+    lo, hi = lo_hi
+    if isinstance(value, int) and not isinstance(value, bool):
+        d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=0)]
+    elif isinstance(value, float):
+        d.floating_point_range = [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
+    return d
 
 
 def flat_from_node(node, argv: list[str]) -> Flat:
