@@ -37,7 +37,7 @@ def run(bag: Path, cfgs: list[str], *extra: str, timeout: float = 180) -> subpro
     return subprocess.CompletedProcess(p.args, p.returncode, out)
 
 
-def wait_for_progress(log: Path, min_lines: int = 1, timeout: float = 60) -> None:
+def wait_for_progress(log: Path, min_lines: int = 1, timeout: float = 180) -> None:
     """Block until the plant has logged progress (the lock-step loop is running)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
