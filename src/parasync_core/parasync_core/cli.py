@@ -3,7 +3,7 @@
 000 Tables 1–3 statistics on the TAPMP, 001 Tables 3–8 (RMSE in degrees) on the Par4.
 
     parasync-sim --check CONFIG.yaml [...]           validate only (exit 2 with the offending file/node/key)
-    parasync-sim CONFIG.yaml [...] [--save RUN.npz] [--bag RUN.mcap]
+    parasync-sim CONFIG.yaml [...] [--save RUN.npz] [--bag RUN.mcap] [--engine numpy|numba]
 
 ``--bag`` writes the run as a bag with the node graph's topics (needs parasync_record), so that
 ``parasync-analyze`` evaluates in-process and graph runs the same way.
@@ -49,6 +49,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--check', action='store_true', help='validate the configuration and exit')
     ap.add_argument('--save', help='write the time series to this .npz')
     ap.add_argument('--bag', help='write the run as an MCAP bag with the graph topics')
+    ap.add_argument('--engine', choices=('numpy', 'numba'), default='numpy',
+                    help='numpy: the reference path; numba: the compiled TAPMP engine (same numbers bit for bit)')
     a = ap.parse_args(argv)
     try:
         cfg = load_run(a.configs)
@@ -59,7 +61,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f'parasync-sim: {len(a.configs)} file(s) OK: law {cfg.controller.law}, {cfg.plant.ticks} ticks')
         return 0
     t0 = time.perf_counter()
-    ts = runner.run(cfg)
+    ts = runner.run(cfg, engine=a.engine)
     wall = time.perf_counter() - t0
     sim = cfg.plant.ticks * cfg.plant.params.servo_period
     print(f'{cfg.controller.law}: {cfg.plant.ticks} ticks, {sim:.3f} s simulated in {wall:.2f} s '

@@ -46,9 +46,17 @@ class ErrorSeries:
 
 def error_series(t: np.ndarray, q_ref: np.ndarray, q_meas: np.ndarray, x_ref: np.ndarray | None = None,
                  L1: float | None = None) -> ErrorSeries:
-    """Tracking (eq. 15), synchronization (eq. 18) and, given x_ref and L1, task-space errors."""
+    """Tracking (eq. 15), synchronization (eq. 18) and, given x_ref and L1, task-space errors.
+
+    Where the encoder readings admit no pose (a diverged run: |√3 (2 q2 − q1 − q3)| > 2 L1 in eq. 1) the task
+    error is NaN, silently here; the analysis flags such runs as diverged.
+    """
     e = np.asarray(q_ref) - np.asarray(q_meas)
-    task = None if x_ref is None else np.asarray(x_ref) - kin.forward(q_meas, L1)
+    if x_ref is None:
+        task = None
+    else:
+        with np.errstate(invalid='ignore'):
+            task = np.asarray(x_ref) - kin.forward(q_meas, L1)
     return ErrorSeries(np.asarray(t), e, synchronization_error(e), task)
 
 

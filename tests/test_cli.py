@@ -1,0 +1,23 @@
+"""parasync-sim: validation only, and a run saved with either engine gives the same arrays."""
+import numpy as np
+
+from parasync_core.cli import main
+from parasync_core.timeseries import TimeSeries
+
+from conftest import CONFIG
+
+
+def test_check_and_both_engines_save_identical_runs(tmp_path, capsys):
+    short = tmp_path / 'short.yaml'
+    short.write_text('/**: {ros__parameters: {duration: 0.02}}\n')
+    files = [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml'), str(short)]
+    assert main([*files, '--check']) == 0 and 'law sc_dc, 200 ticks' in capsys.readouterr().out
+    for engine in ('numpy', 'numba'):
+        assert main([*files, '--engine', engine, '--save', str(tmp_path / f'{engine}.npz')]) == 0
+    a, b = TimeSeries.load(tmp_path / 'numpy.npz'), TimeSeries.load(tmp_path / 'numba.npz')
+    for f in ('q_meas', 'command', 'applied'):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('plant: {ros__parameters: {seed: 1.5}}\n')
+    assert main([*files, str(bad), '--check']) == 2
+    assert 'bad.yaml: plant.seed: expected int' in capsys.readouterr().err
