@@ -6,6 +6,7 @@
 #
 # Leaves bags/<date-time>/{apd_dc,sc_dc}.mcap and bags/<date-time>/report/ (report.md, summary.json/csv, figures).
 set -euo pipefail
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/setup_venv.sh"
 run="$root/bags/$(date +%Y%m%d-%H%M%S)"

@@ -9,6 +9,7 @@
 # Extra configs are appended to every run (e.g. a /** duration overlay). Leaves bags/matrix-<date-time>/ with
 # <platform>_<case>_<law>.mcap and matrix/ (matrix.md, matrix.json, matrix.csv).
 set -euo pipefail
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
 inprocess=0
 if [ "${1:-}" = "--in-process" ]; then inprocess=1; shift; fi

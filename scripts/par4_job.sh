@@ -7,6 +7,7 @@
 #
 # Leaves bags/par4-<date-time>/{case1,case2,case3}_{pd,spd,spd_tde}.mcap and bags/par4-<date-time>/report/.
 set -euo pipefail
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/setup_venv.sh"
 run="$root/bags/par4-$(date +%Y%m%d-%H%M%S)"

@@ -10,6 +10,7 @@
 # kept, and the script exits non-zero naming the node (--keep-going: the others run on, to rehearse how the
 # cabinet reacts — watchdog, braking — and the script still exits non-zero). Ctrl-C stops every node cleanly.
 set -uo pipefail
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv=${PARASYNC_VENV:-$root/.venv}
 . "$root/scripts/ros_env.sh"

@@ -3,6 +3,7 @@
 # ParaSync packages into it. Idempotent: requirements are reinstalled only when the files change; the local
 # packages are reinstalled every time (pure Python, a few seconds) so the venv always matches the work tree.
 set -euo pipefail
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv=${PARASYNC_VENV:-$root/.venv}
 py=${PYTHON:-python3}
