@@ -92,3 +92,11 @@ def test_static_holding_force_keeps_the_platform_still():
         state = pl.transition(state, hold, params)
     np.testing.assert_allclose(state.x, x0, atol=1e-13)
     np.testing.assert_allclose(state.xd, 0, atol=1e-12)
+
+
+@pytest.mark.parametrize('x,xd', STATES[:6])
+def test_joint_inertia_gives_the_same_kinetic_energy_in_joint_space(x, xd):
+    Mq = dyn.joint_inertia(x, P)
+    qd = kin.jacobian(x, P.L1) @ xd
+    assert 0.5 * qd @ Mq @ qd == pytest.approx(0.5 * xd @ dyn.inertia(x, P) @ xd, rel=1e-12)
+    np.testing.assert_allclose(Mq, Mq.T, atol=1e-12)

@@ -67,6 +67,13 @@ def inertia(x: np.ndarray, p: TapmpParams, model: str = 'exact') -> np.ndarray:
     ])
 
 
+def joint_inertia(x: np.ndarray, p: TapmpParams, model: str = 'exact') -> np.ndarray:
+    """The mass matrix the motors see, M_q = J⁻ᵀ M(x) J⁻¹ [kg] (eq. 3, 14): ½ q̇ᵀ M_q q̇ = ½ ẋᵀ M ẋ.
+    Time-delay estimation's M̄ is compared with it (001 eq. 25)."""
+    J_inv = np.linalg.inv(kin.jacobian(x, p.L1))
+    return J_inv.T @ inertia(x, p, model) @ J_inv
+
+
 def coriolis(x: np.ndarray, xd: np.ndarray, p: TapmpParams, model: str = 'exact') -> np.ndarray:
     """Coriolis/centrifugal matrix C(x, ẋ), eq. 13; satisfies Ṁ − 2C skew-symmetric (model 'exact')."""
     _check_model(model)
