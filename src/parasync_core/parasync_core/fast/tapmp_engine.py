@@ -732,6 +732,151 @@ def simulate(P, I, rq, rqd, rqdd, rx, rxd, rxdd, noise, y0, L, powfn, q_meas, co
             v2 = v2 + h6 * sv2
 
 
+
+# --- one plant period at a time (the plant node's per-tick transition) ---------------------------------------
+
+D_ENABLED, D_EFFICIENCY, D_LOAD, D_BRAKE = 0, 1, 2, 3     # flags of the Drive, in ``drv[12:16]``
+
+
+@njit(cache=True, nogil=True)
+def plant_period(P, I, x, xd, u, drv, L, powfn, io, hd):
+    """``plant.transition`` after the delay queue: one servo period from (x, ẋ) under the command ``u`` that is
+    applied now. ``drv`` = efficiency (3), load (3), brake damping (3), unused (3), then the flags
+    (enabled, efficiency, load, brake) of the Drive (``D_*``; all off but enabled = the plain rig). Returns
+    (y = (x, ẋ) after the period, the amplifier output)."""
+    Ts = P[F_TS]
+    substeps = I[I_SUBSTEPS]
+    h = Ts / substeps
+    hh = 0.5 * h
+    h6 = h / 6.0
+    pexact = I[I_PLANT_MODEL] == 1
+    coulomb = I[I_COULOMB] == 1
+    kappa = P[F_KAPPA]
+    enabled = drv[12] != 0.0
+    braking = (not enabled) and drv[15] != 0.0
+    # motor_force: clip(κ u, ±f_max); Drive.amplifier: zero when disabled, else α f
+    f0 = min(max(kappa * u[0], -P[F_FLIM]), P[F_FLIM])
+    f1 = min(max(kappa * u[1], -P[F_FLIM + 1]), P[F_FLIM + 1])
+    f2 = min(max(kappa * u[2], -P[F_FLIM + 2]), P[F_FLIM + 2])
+    if not enabled:
+        f0 = f1 = f2 = 0.0
+    elif drv[13] != 0.0:
+        f0, f1, f2 = drv[0] * f0, drv[1] * f1, drv[2] * f2
+    applied = np.empty(3)
+    applied[0] = f0
+    applied[1] = f1
+    applied[2] = f2
+    if drv[14] != 0.0:                  # a load is external: in the forces integrated, not in ``applied``
+        f0, f1, f2 = f0 + drv[3], f1 + drv[4], f2 + drv[5]
+    Pb = P.copy() if braking else P     # the brake damping of this Drive in the slots _plant_accel reads
+    if braking:
+        Pb[F_BRAKE] = drv[6]
+        Pb[F_BRAKE + 1] = drv[7]
+        Pb[F_BRAKE + 2] = drv[8]
+    x0, x1, x2, v0, v1, v2 = x[0], x[1], x[2], xd[0], xd[1], xd[2]
+    for sub in range(substeps):         # integrators.rk4, in the order of simulate
+        yB, w0, w1, w2 = x2, v0, v1, v2
+        for j in range(4):
+            s = np.sin(yB)
+            c = np.cos(yB)
+            a0, a1, a2 = _plant_accel(s, c, w0, w1, w2, f0, f1, f2, Pb, pexact, coulomb, braking, L, io, hd,
+                                      powfn)
+            if j == 0:
+                sx0, sx1, sx2, sv0, sv1, sv2 = w0, w1, w2, a0, a1, a2
+            elif j < 3:
+                sx0, sx1, sx2 = sx0 + 2.0 * w0, sx1 + 2.0 * w1, sx2 + 2.0 * w2
+                sv0, sv1, sv2 = sv0 + 2.0 * a0, sv1 + 2.0 * a1, sv2 + 2.0 * a2
+            else:
+                sx0, sx1, sx2 = sx0 + w0, sx1 + w1, sx2 + w2
+                sv0, sv1, sv2 = sv0 + a0, sv1 + a1, sv2 + a2
+            cj = h if j == 2 else hh
+            yB = x2 + cj * w2
+            w0, w1, w2 = v0 + cj * a0, v1 + cj * a1, v2 + cj * a2
+        x0 = x0 + h6 * sx0
+        x1 = x1 + h6 * sx1
+        x2 = x2 + h6 * sx2
+        v0 = v0 + h6 * sv0
+        v1 = v1 + h6 * sv1
+        v2 = v2 + h6 * sv2
+    y = np.empty(6)
+    y[0] = x0
+    y[1] = x1
+    y[2] = x2
+    y[3] = v0
+    y[4] = v1
+    y[5] = v2
+    return y, applied
+
+
+def pack_plant(params) -> tuple[np.ndarray, np.ndarray]:
+    """(F, I) of the plant part alone (the slots :func:`plant_period` reads), from ``plant.PlantParams``."""
+    platform = getattr(params, 'platform', 'tapmp')
+    if platform != 'tapmp' or type(params) is not pl.PlantParams or not isinstance(params.body, TapmpParams):
+        raise UnsupportedConfig(f"the numba plant covers the TAPMP only, not platform {platform!r} "
+                                f"({type(params).__name__}); use plant.engine: numpy")
+    if params.substeps < 1 or params.command_delay < 0:
+        raise UnsupportedConfig('substeps ≥ 1 and command_delay ≥ 0 required')
+    F = np.zeros(F_SIZE)
+    I = np.zeros(I_SIZE, dtype=np.int64)
+    F[F_BODY:F_BODY + 8] = _body(params.body)
+    F[F_TS] = params.servo_period
+    F[F_VISC:F_VISC + 3] = params.viscous
+    F[F_COUL:F_COUL + 3] = params.coulomb
+    F[F_VS] = params.coulomb_velocity
+    F[F_FLIM:F_FLIM + 3] = params.force_limit
+    F[F_KAPPA] = params.force_per_command_unit
+    I[I_PLANT_MODEL] = _model_flag(params.model, 'plant.model')
+    I[I_SUBSTEPS] = params.substeps
+    I[I_COULOMB] = int(any(params.coulomb))
+    return F, I
+
+
+class Stepper:
+    """``plant.transition(state, command, params, drive)`` for the TAPMP, compiled: the same PlantState, bit for
+    bit, in a few µs (the delay queue is kept in Python, the period in :func:`plant_period`)."""
+
+    def __init__(self, params) -> None:
+        self.params = params
+        self.F, self.I = pack_plant(params)
+        self.L, self.powfn = numpy_loops(), libm_pow()
+        self.io = np.zeros(8)
+        hd = np.empty(6, dtype=np.int64)
+        hd[:] = (self.io.ctypes.data, self.io.ctypes.data + 32, 3, 1, 8, 8)
+        self.hd = hd
+        self.plain = np.zeros(16)
+        self.plain[12] = 1.0
+        self.drv = np.zeros(16)
+        self(pl.initial_state(params, np.zeros(3)), np.zeros(3))     # compile (or load the cache) now
+
+    def _drive(self, drive: pl.Drive | None) -> np.ndarray:
+        if drive is None:
+            return self.plain
+        d = self.drv
+        d[:] = 0.0
+        if drive.enabled:
+            d[12] = 1.0
+            if drive.efficiency is not None:
+                d[0:3] = drive.efficiency
+                d[13] = 1.0
+        elif drive.brake_damping is not None:
+            d[6:9] = drive.brake_damping
+            d[15] = 1.0
+        if drive.load is not None:
+            d[3:6] = drive.load
+            d[14] = 1.0
+        return d
+
+    def __call__(self, state: pl.PlantState, command, drive: pl.Drive | None = None) -> pl.PlantState:
+        queue = state.pending + (np.asarray(command, dtype=float),)
+        y, applied = plant_period(self.F, self.I, state.x, state.xd, queue[0], self._drive(drive), self.L,
+                                  self.powfn, self.io, self.hd)
+        return pl.PlantState(state.k + 1, y[:3], y[3:], queue[1:], applied)
+
+
+def make_stepper(params) -> Stepper:
+    """A callable (state, command, drive=None) → PlantState equal to ``plant.transition`` with ``params``."""
+    return Stepper(params)
+
 # --- the loops numpy itself calls ------------------------------------------------------------------------------
 
 _KEEP: list = []        # the call-info capsules own the loop contexts: keep them alive for the process
