@@ -270,6 +270,7 @@ class PlantSetup:
     trajectory: CircleSine
     safety: SafetyParams = SafetyParams()
     scenario: str = ''      # the shared ``scenario`` label (e.g. the case study), reported in run_info
+    engine: str = 'numpy'   # the plant node's per-tick transition: numpy (plant.transition) | numba (fast/)
 
     @property
     def ticks(self) -> int:
@@ -279,7 +280,13 @@ class PlantSetup:
 def plant_from(flat: Flat) -> PlantSetup:
     r = Reader(flat, SHARED_KEYS_IGNORED_BY_NODES)
     scenario = r.get('scenario', '', str)
+    engine = r.get('engine', 'numpy', str)
+    if engine not in ('numpy', 'numba'):
+        raise ConfigError(f"{flat.where('engine')}: expected 'numpy' or 'numba', got {engine!r}")
     if platform_of(r) == 'par4':
+        if engine != 'numpy':
+            raise ConfigError(f"{flat.where('engine')}: the numba plant covers the TAPMP only; "
+                              "platform par4 needs engine: numpy")
         from .par4.params import plant_from as par4_plant
         return par4_plant(r, scenario)
     inf3 = [np.inf] * 3
@@ -311,7 +318,7 @@ def plant_from(flat: Flat) -> PlantSetup:
         v = np.asarray(getattr(params, key))
         r.require(key, bool(np.all(np.isfinite(v)) and np.all(v >= 0)), 'finite numbers ≥ 0', getattr(params, key))
     setup = PlantSetup(params, r.get('seed', 0, int), start, duration(r), trajectory_from(r),
-                       safety_from(r, params.n_joints), scenario)
+                       safety_from(r, params.n_joints), scenario, engine)
     r.check_unknown()
     return setup
 

@@ -52,6 +52,7 @@ class PlantNode(graph.GraphNode):
         self.names = topics.joint_names(self.p.n_joints)
         self.rng = np.random.default_rng(self.setup.seed)
         self.state = start_state(self.setup)
+        self.transition = self.make_transition()
         self.cabinet = Cabinet(self.setup.safety, self.p.n_joints, self.p.servo_period, self.p.encoder_lsb)
         self.stats = ServoStats(self.p.servo_period)
         self.requests: list[tuple[str, str | None]] = []
@@ -69,6 +70,14 @@ class PlantNode(graph.GraphNode):
             self.create_service(Trigger, f'~/fault/{f.name}', lambda req, res, n=f.name: self.request(res, 'fault', n))
         if self.g.wait == 'waitset':
             self.use_waitset()
+
+    def make_transition(self):
+        """(state, command, drive) → next state: ``plant.transition`` (engine numpy) or its compiled twin, equal bit
+        for bit (engine numba, ``fast.tapmp_engine.make_stepper``; compiled or loaded from numba's cache here)."""
+        if self.setup.engine == 'numba':
+            from parasync_core.fast.tapmp_engine import make_stepper
+            return make_stepper(self.p)
+        return lambda state, command, drive=None: pl.transition(state, command, self.p, drive)
 
     # -- callbacks ----------------------------------------------------------------------------------------
     def on_command(self, msg: JointState) -> None:
@@ -176,7 +185,7 @@ class PlantNode(graph.GraphNode):
             self.publish_tick(k, q, q_prev)
         u = self.command_realtime(k) if realtime and k > 0 else self.command_lockstep(k)
         command, drive = self.cabinet.drive(k, u)
-        self.state = pl.transition(self.state, command, self.p, drive)
+        self.state = self.transition(self.state, command, drive)
         self.publish_events()
         if k % self.g.diagnostics_every == 0:
             self.publish_diagnostics(k)
@@ -202,7 +211,7 @@ class PlantNode(graph.GraphNode):
         self.handshake()
         realtime = self.g.mode == 'realtime'
         if realtime:  # first calls are slow (lazy imports, caches): make them before the clock starts
-            pl.transition(self.state, np.zeros(self.p.n_joints), self.p)
+            self.transition(self.state, np.zeros(self.p.n_joints))
             self.publish_diagnostics(0)
         N, Ts, q_prev = self.setup.ticks, self.p.servo_period, None
         t0 = last = time.monotonic()
