@@ -200,6 +200,14 @@ def write_report(runs: list, out_dir: str | Path, with_figures: bool = True) -> 
             s = r.summary
             md.append(f"| {case} | {LABELS.get(r.law, r.law)} | {s.get('path') or '—'} | {s.get('ticks')} | "
                       f"{s.get('servo_period'):g} | {s.get('duration'):g} |")
+    servo = [(case, r, r.summary['servo']) for case, rs in cases.items() for r in rs if r.summary.get('servo')]
+    if servo:
+        md += ['', '## Servo loop (real-time runs)', '',
+               '| Case | Controller | Ticks | Overruns | Late commands | Missed commands | Jitter mean [µs] | '
+               'Jitter max [µs] |', '|---|---|---:|---:|---:|---:|---:|---:|']
+        md += [f"| {case} | {LABELS.get(r.law, r.law)} | {v['ticks']} | {v['overruns']} | {v['late_commands']} | "
+               f"{v['missed_commands']} | {v['jitter_mean_us']:.1f} | {v['jitter_max_us']:.1f} |"
+               for case, r, v in servo]
     events = [(case, r, e) for case, rs in cases.items() for r in rs for e in r.summary.get('cabinet_events', [])]
     if events:
         md += ['', '## Cabinet events', ''] + [

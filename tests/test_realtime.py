@@ -1,0 +1,30 @@
+"""Real-time mode of both plants through the graph: the run completes and its servo counts reach the report.
+
+Counts depend on the machine's load, so they are checked for consistency, not for a speed."""
+import pytest
+
+from parasync_record import analysis
+
+import graph_runs as gr
+from conftest import CONFIG
+
+RUNS = {
+    'tapmp': ([CONFIG / 'tapmp_sim.yaml', CONFIG / 'tapmp_realtime.yaml', CONFIG / 'laws' / 'sc_dc.yaml'], 0.5,
+              500),
+    'par4': ([CONFIG / 'par4_sim.yaml', CONFIG / 'par4' / 'case1.yaml', CONFIG / 'laws' / 'spd_tde.yaml',
+              CONFIG / 'par4_realtime.yaml'], 2.0, 400),
+}
+
+
+@pytest.mark.parametrize('platform', RUNS)
+def test_realtime_run_completes_with_its_servo_counts_in_the_report(tmp_path, platform):
+    files, duration, ticks = RUNS[platform]
+    bag = tmp_path / f'{platform}.mcap'
+    done = gr.run(bag, [*map(str, files), str(gr.short_config(tmp_path, duration))])
+    assert done.returncode == 0, done.stdout
+    servo = analysis.load_run(bag).meta['servo']
+    assert servo['ticks'] == ticks - 1                     # tick 0 waits for the controller, then the clock runs
+    assert 0 <= servo['overruns'] <= servo['ticks'] and servo['missed_commands'] <= servo['ticks']
+    assert servo['jitter_mean_us'] >= 0 and servo['busy_max_us'] > 0
+    report = (tmp_path / f'{platform}.report' / 'report.md').read_text()
+    assert '## Servo loop (real-time runs)' in report and f"| {servo['ticks']} | {servo['overruns']} |" in report
