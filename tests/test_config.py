@@ -55,3 +55,14 @@ def test_experiment_overlay_has_section_6_2_reference_and_eq_42_43_gains():
     np.testing.assert_array_equal(g['lambda_p'], [3.8, 3.0, 4.0])
     np.testing.assert_array_equal(g['D'], [50, 50, 50])
     np.testing.assert_array_equal(apd.controller.parts['gains']['kv'], [30, 30, 28])   # eq 43: k_v = Λ_v
+
+
+@pytest.mark.parametrize('law', ['spd_tde', 'sc_tde'])
+def test_tapmp_tde_laws_check_eq_25_at_start_up(tmp_path, law):
+    ok = load_run([BASE, str(CONFIG / 'laws' / f'{law}.yaml')])
+    assert 0.5 < ok.controller.parts['tde_condition'] < 1.0        # M̄ = 3 kg against M_q ≈ 6.9 kg at home
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(f'controller: {{ros__parameters: {{gains: {{{law}: {{M_bar: [20.0, 3.0, 3.0]}}}}}}}}\n')
+    with pytest.raises(ConfigError) as exc:
+        load_run([BASE, str(CONFIG / 'laws' / f'{law}.yaml'), str(bad)])
+    assert f'bad.yaml: controller.gains.{law}.M_bar' in str(exc.value) and 'eq. 25' in str(exc.value)

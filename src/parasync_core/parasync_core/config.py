@@ -384,6 +384,21 @@ def _gains(r: Reader, law: str, n: int) -> dict[str, np.ndarray]:
     return {k: r.vector(g + k, n, positive=k != 'K_T1') for k in names}
 
 
+def check_tapmp_tde(r: Reader, law: str, M_bar: np.ndarray, model: TapmpParams, form: str,
+                    points: int = 64) -> float:
+    """001 eq. 25 on the TAPMP at start-up: ‖I − M_q⁻¹ M̄‖₂ < 1 at ``points`` poses of one period of the path,
+    M_q = J⁻ᵀ M J⁻¹ the motors' mass matrix of the controller's model. Returns the worst norm."""
+    from .control.compensation import tde_condition
+    from .tapmp.dynamics import joint_inertia
+    trajectory = trajectory_from(r)
+    t = np.linspace(0.0, 1.0 / max(min(trajectory.frequency, trajectory.b_frequency), 1e-12), points,
+                    endpoint=False)
+    worst = max(tde_condition(joint_inertia(x, model, form), M_bar) for x in trajectory.sample(t)[0])
+    r.require(f'gains.{law}.M_bar', worst < 1.0,
+              f'‖I − M⁻¹M̄‖ < 1 along the path (001 eq. 25); the model gives {worst:.3f}', M_bar.tolist())
+    return worst
+
+
 def controller_from(flat: Flat, n: int | None = None) -> ControllerSetup:
     r = Reader(flat, SHARED_KEYS_IGNORED_BY_NODES + ('gains.', 'trajectory.', 'duration'))
     platform = platform_of(r)
@@ -398,6 +413,9 @@ def controller_from(flat: Flat, n: int | None = None) -> ControllerSetup:
         parts.update(controller_parts(r, law, parts['gains']))
     else:
         parts.update(model=body_from(r, 'model'), model_form=model_form(r, 'model_form', 'eq13'))
+        if law in ('spd_tde', 'sc_tde'):
+            parts['tde_condition'] = check_tapmp_tde(r, law, parts['gains']['M_bar'], parts['model'],
+                                                     parts['model_form'])
     setup = ControllerSetup(law, servo_period(r), parts)
     r.check_unknown()
     for key in flat.values:  # gains of other laws may sit in the file; those of this law must all be known
