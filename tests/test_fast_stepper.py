@@ -110,7 +110,7 @@ def test_engine_parameter_is_validated(tmp_path):
     assert plant('engine: numba', sim).engine == 'numba'
     with pytest.raises(ConfigError, match='numpy.*numba'):
         plant('engine: jax', sim)
-    par4 = sorted(CONFIG.glob('par4*.yaml'))[0]
+    par4 = CONFIG / 'par4_sim.yaml'
     with pytest.raises(ConfigError, match='par4'):
         plant('engine: numba', str(par4))
     assert plant('engine: numpy', str(par4)).engine == 'numpy'
