@@ -11,6 +11,10 @@
       clock_every: 10             # /clock at 100 Hz: every /clock wakes every use_sim_time node
       diagnostics_every: 100      # 10 Hz
 
+controller:
+  ros__parameters:
+    engine: numba                 # compiled control law (equal bit for bit); numpy needs ≈ 0.3 ms per tick
+
 plant:
   ros__parameters:
     engine: numba                 # compiled per-tick transition (equal bit for bit); numpy needs ≈ 0.4 ms per tick

@@ -1,9 +1,10 @@
 """The controller node: one of the synchronization laws (SC–DC, APD–DC, …) between encoders and amplifiers.
 
 Per /joint_states message for tick k it looks up the reference for tick k in its buffer (streamed ahead by the
-trajectory node), runs ``Controller.step`` of parasync_core — the very object the in-process runner uses — and
-publishes the command on /joint_commands stamped t_k. A tick whose reference has not arrived is held until it
-does (never acted on without one). It stops when the plant announces ``run_complete``.
+trajectory node), runs ``Controller.step`` of parasync_core — the very object the in-process runner uses, or with
+``engine: numba`` its compiled twin (equal bit for bit) — and publishes the command on /joint_commands stamped t_k.
+A tick whose reference has not arrived is held until it does (never acted on without one). It stops when the plant
+announces ``run_complete``.
 """
 from __future__ import annotations
 
@@ -32,7 +33,7 @@ class ControllerNode(graph.GraphNode):
         opts = graph.GraphOptions.read(flat)
         self.with_recorder, self.timeout = opts.recorder, opts.timeout
         self.setup = controller_from(flat)
-        self.controller = build_controller(self.setup)
+        self.controller = self.build(self.setup)
         self.flat = flat
         self.retuned: tuple[dict, object] | None = None
         params.redeclare_described(self, flat, lambda key: runtime_tunable(key, self.setup.law))
@@ -51,12 +52,21 @@ class ControllerNode(graph.GraphNode):
         if opts.wait == 'waitset':
             self.use_waitset()
 
+    @staticmethod
+    def build(setup):
+        """The law of ``setup``: ``build_controller`` (engine numpy) or its compiled twin, equal bit for bit (engine
+        numba, ``fast.tapmp_engine.make_controller_stepper``; compiled or loaded from numba's cache here)."""
+        if setup.engine == 'numba':
+            from parasync_core.fast.tapmp_engine import make_controller_stepper
+            return make_controller_stepper(setup)
+        return build_controller(setup)
+
     def on_set_parameters(self, changes) -> SetParametersResult:
         """Validate a gain change with the same builders as start-up; apply it from the next tick on."""
         values = {**self.flat.values, **{p.name: params.plain(p.value) for p in changes}}
         flat = Flat(self.flat.node, values, {**self.flat.origin, **{p.name: '<set_parameters>' for p in changes}})
         try:
-            new = build_controller(controller_from(flat))
+            new = self.build(controller_from(flat))
         except (ConfigError, ValueError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         self.flat = flat

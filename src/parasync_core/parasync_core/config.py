@@ -368,6 +368,7 @@ class ControllerSetup:
     law: str
     servo_period: float
     parts: dict[str, Any]
+    engine: str = 'numpy'   # the controller node's per-tick law: numpy (build_controller) | numba (fast/)
 
     @property
     def command_limit(self) -> list[float | None]:
@@ -406,6 +407,12 @@ def controller_from(flat: Flat, n: int | None = None) -> ControllerSetup:
     law = r.get('law', None, str)
     if law not in LAWS:
         raise ConfigError(f"{flat.where('law')}: expected one of {LAWS}, got {law!r}")
+    engine = r.get('engine', 'numpy', str)
+    if engine not in ('numpy', 'numba'):
+        raise ConfigError(f"{flat.where('engine')}: expected 'numpy' or 'numba', got {engine!r}")
+    if platform == 'par4' and engine != 'numpy':
+        raise ConfigError(f"{flat.where('engine')}: the numba controller covers the TAPMP only; "
+                          "platform par4 needs engine: numpy")
     parts = {'gains': _gains(r, law, n),
              'command_limit': r.vector('command_limit', n, [np.inf] * n, positive=True, finite=False)}
     if platform == 'par4':
@@ -416,7 +423,7 @@ def controller_from(flat: Flat, n: int | None = None) -> ControllerSetup:
         if law in ('spd_tde', 'sc_tde'):
             parts['tde_condition'] = check_tapmp_tde(r, law, parts['gains']['M_bar'], parts['model'],
                                                      parts['model_form'])
-    setup = ControllerSetup(law, servo_period(r), parts)
+    setup = ControllerSetup(law, servo_period(r), parts, engine)
     r.check_unknown()
     for key in flat.values:  # gains of other laws may sit in the file; those of this law must all be known
         if key.startswith(f'gains.{law}.') and key not in r.used:

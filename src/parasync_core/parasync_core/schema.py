@@ -67,7 +67,8 @@ DESCRIPTIONS: dict[str, str] = {
     'model.drive.counts_per_rev': 'Par4 nominal encoder counts per motor revolution (eq. 25 check)',
     'body.*': 'true rigid-body parameter of the rig (mp, m1…m3 [kg], Iy [kg·m²], L1 [m], g [m/s²])',
     'model': "mass matrix of the plant's physics: exact | eq13",
-    'engine': "the plant node's per-tick transition: numpy (reference) | numba (compiled, equal bit for bit; TAPMP only)",
+    'engine': ("per-tick computation of the plant node (transition) or of the controller node (control law): "
+               "numpy (reference) | numba (compiled, equal bit for bit; TAPMP only)"),
     'substeps': 'RK4 steps per servo period',
     'viscous': 'viscous friction per motor [N·s/m] (Par4: per joint at the arm [N·m·s/rad])',
     'coulomb': 'Coulomb friction per motor [N] (Par4: per joint at the arm [N·m])',

@@ -57,6 +57,7 @@ from .. import plant as pl
 from ..config import RunConfig, build_controller
 from ..control import compensation as comp
 from ..control import errors as err
+from ..control.controller import Reference
 from ..control import feedback as fb
 from ..tapmp import kinematics as kin
 from ..tapmp.dynamics import MODELS, TapmpParams
@@ -190,7 +191,13 @@ def pack(cfg: RunConfig) -> tuple[np.ndarray, np.ndarray]:
             F[F_DAC_LSB] = sp.dac_full_scale / 2 ** (sp.dac_bits - 1)
             F[F_DAC_LO], F[F_DAC_HI] = -2 ** (sp.dac_bits - 1), 2 ** (sp.dac_bits - 1) - 1
 
-    ctrl = build_controller(cfg.controller)   # the reference composition: read its parts, never re-derive them
+    _pack_law(build_controller(cfg.controller), F, I)
+    return F, I
+
+
+def _pack_law(ctrl, F: np.ndarray, I: np.ndarray) -> None:
+    """The controller's slots of (F, I), read from the reference composition ``ctrl`` (``config.build_controller``):
+    its parts are read, never re-derived."""
     F[F_CLIM:F_CLIM + 3] = np.broadcast_to(ctrl.command_limit, (3,))
     s, f, c = ctrl.shaper, ctrl.feedback, ctrl.compensation
     if type(s) is err.TrackingError:
@@ -223,7 +230,6 @@ def pack(cfg: RunConfig) -> tuple[np.ndarray, np.ndarray]:
         F[F_MBAR:F_MBAR + 3] = np.broadcast_to(c.M_bar, (3,))
     else:
         raise UnsupportedConfig(f'compensation {type(c).__name__} is not in the fast engine')
-    return F, I
 
 
 def draw_noise(cfg: RunConfig) -> np.ndarray:
@@ -876,6 +882,168 @@ class Stepper:
 def make_stepper(params) -> Stepper:
     """A callable (state, command, drive=None) → PlantState equal to ``plant.transition`` with ``params``."""
     return Stepper(params)
+
+
+# --- one controller step at a time (the controller node's per-tick law) ---------------------------------------
+
+C_PREV, C_PREV2, C_INT, C_UPREV, C_SAMPLES = 0, 3, 6, 9, 12    # slots of the controller's state vector
+C_SIZE = 13     # q_(k−1), q_(k−2), ∫c dt, previous command (3 each), samples seen (0, 1, 2 = enough)
+
+
+@njit(cache=True, nogil=True)
+def controller_step(P, I, st, q, rq, rqd, rqdd, rxd, rxdd, dt, dt2, L, powfn, io, hd):
+    """``Controller.step(q, ref, dt)`` for the laws :func:`_pack_law` packs: the controller block of
+    :func:`simulate` with its state in ``st`` (``C_*``, updated in place) and ``dt``, ``dt2`` = dt ** 2 (Python's
+    pow, as BackwardDifference) given per call. Returns the clipped command."""
+    q0, q1, q2 = q[0], q[1], q[2]
+    n = st[C_SAMPLES]
+    p0, p1, p2 = st[C_PREV], st[C_PREV + 1], st[C_PREV + 2]
+    pp0, pp1, pp2 = st[C_PREV2], st[C_PREV2 + 1], st[C_PREV2 + 2]
+    if n >= 1.0:                           # BackwardDifference: zero until enough samples exist
+        qd0 = (q0 - p0) / dt
+        qd1 = (q1 - p1) / dt
+        qd2 = (q2 - p2) / dt
+    else:
+        qd0 = qd1 = qd2 = 0.0
+    if n >= 2.0:
+        qdd0 = (q0 - 2.0 * p0 + pp0) / dt2
+        qdd1 = (q1 - 2.0 * p1 + pp1) / dt2
+        qdd2 = (q2 - 2.0 * p2 + pp2) / dt2
+    else:
+        qdd0 = qdd1 = qdd2 = 0.0
+    st[C_PREV2], st[C_PREV2 + 1], st[C_PREV2 + 2] = p0, p1, p2
+    st[C_PREV], st[C_PREV + 1], st[C_PREV + 2] = q0, q1, q2
+    st[C_SAMPLES] = min(n + 1.0, 2.0)
+    e0 = rq[0] - q0
+    e1 = rq[1] - q1
+    e2 = rq[2] - q2
+    ed0 = rqd[0] - qd0
+    ed1 = rqd[1] - qd1
+    ed2 = rqd[2] - qd2
+    es0 = e0 - e1
+    es1 = e1 - e2
+    es2 = e2 - e0
+    c0 = es0 - es2
+    c1 = es1 - es0
+    c2 = es2 - es1
+    shaper = I[I_SHAPER]
+    if shaper == SHAPER_COUPLING:
+        i0 = st[C_INT] + c0 * dt
+        i1 = st[C_INT + 1] + c1 * dt
+        i2 = st[C_INT + 2] + c2 * dt
+        st[C_INT], st[C_INT + 1], st[C_INT + 2] = i0, i1, i2
+        E0 = e0 + P[F_B] * i0
+        E1 = e1 + P[F_B + 1] * i1
+        E2 = e2 + P[F_B + 2] * i2
+        Ed0 = ed0 + P[F_B] * c0
+        Ed1 = ed1 + P[F_B + 1] * c1
+        Ed2 = ed2 + P[F_B + 2] * c2
+    elif shaper == SHAPER_CROSS:
+        S = (P[F_S], P[F_S + 1], P[F_S + 2], P[F_S + 3], P[F_S + 4], P[F_S + 5], P[F_S + 6], P[F_S + 7],
+             P[F_S + 8])
+        E0, E1, E2 = _gemv_c(S, e0, e1, e2)
+        Ed0, Ed1, Ed2 = _gemv_c(S, ed0, ed1, ed2)
+    else:
+        E0, E1, E2, Ed0, Ed1, Ed2 = e0, e1, e2, ed0, ed1, ed2
+    if I[I_FEEDBACK] == FB_SYNC:
+        w0 = P[F_G2] * (Ed0 + P[F_D] * E0) + P[F_G1] * c0
+        w1 = P[F_G2 + 1] * (Ed1 + P[F_D + 1] * E1) + P[F_G1 + 1] * c1
+        w2 = P[F_G2 + 2] * (Ed2 + P[F_D + 2] * E2) + P[F_G1 + 2] * c2
+    else:
+        w0 = P[F_G1] * E0 + P[F_G2] * Ed0
+        w1 = P[F_G1 + 1] * E1 + P[F_G2 + 1] * Ed1
+        w2 = P[F_G1 + 2] * E2 + P[F_G2 + 2] * Ed2
+    compensation = I[I_COMP]
+    if compensation == COMP_DYNAMICS:
+        ud0, ud1, ud2 = _dynamics_compensation(q0, q1, q2, qd0, qd1, qd2, rxd[0], rxd[1], rxd[2],
+                                               rxdd[0], rxdd[1], rxdd[2], P, I[I_CTRL_MODEL] == 1, L, io, hd,
+                                               powfn)
+        w0 = w0 + P[F_KT] * ud0
+        w1 = w1 + P[F_KT + 1] * ud1
+        w2 = w2 + P[F_KT + 2] * ud2
+    elif compensation == COMP_TDE:
+        w0 = w0 + (P[F_MBAR] * rqdd[0] + st[C_UPREV] - P[F_MBAR] * qdd0)
+        w1 = w1 + (P[F_MBAR + 1] * rqdd[1] + st[C_UPREV + 1] - P[F_MBAR + 1] * qdd1)
+        w2 = w2 + (P[F_MBAR + 2] * rqdd[2] + st[C_UPREV + 2] - P[F_MBAR + 2] * qdd2)
+    else:
+        w0 = w0 + 0.0
+        w1 = w1 + 0.0
+        w2 = w2 + 0.0
+    u = np.empty(3)
+    u[0] = min(max(w0, -P[F_CLIM]), P[F_CLIM])
+    u[1] = min(max(w1, -P[F_CLIM + 1]), P[F_CLIM + 1])
+    u[2] = min(max(w2, -P[F_CLIM + 2]), P[F_CLIM + 2])
+    st[C_UPREV], st[C_UPREV + 1], st[C_UPREV + 2] = u[0], u[1], u[2]
+    return u
+
+
+def pack_controller(setup) -> tuple[np.ndarray, np.ndarray]:
+    """(F, I) of the controller part alone (the slots :func:`controller_step` reads), from ``ControllerSetup``."""
+    platform = setup.parts.get('platform', 'tapmp')
+    if platform != 'tapmp' or len(setup.parts['command_limit']) != 3:
+        raise UnsupportedConfig(f"the numba controller covers the TAPMP only, not platform {platform!r}; "
+                                "use controller.engine: numpy")
+    F = np.zeros(F_SIZE)
+    I = np.zeros(I_SIZE, dtype=np.int64)
+    _pack_law(build_controller(setup), F, I)
+    return F, I
+
+
+class CompiledController:
+    """``config.build_controller(setup)`` compiled: ``step(q, ref, dt)`` returns what ``Controller.step`` returns,
+    bit for bit, in a few µs, with the same state (encoder history, ∫c dt, previous command) in a vector.
+    ``retune`` takes over the gains of another CompiledController of the same law and keeps the state, as
+    ``Controller.retune`` does."""
+
+    def __init__(self, setup) -> None:
+        self.setup = setup
+        self.name = setup.law
+        self.F, self.I = pack_controller(setup)
+        self.command_limit = np.asarray(setup.parts['command_limit'], dtype=float)
+        self.needs_task = int(self.I[I_COMP]) == COMP_DYNAMICS
+        self.L, self.powfn = numpy_loops(), libm_pow()
+        self.io = np.zeros(8)
+        hd = np.empty(6, dtype=np.int64)
+        hd[:] = (self.io.ctypes.data, self.io.ctypes.data + 32, 3, 1, 8, 8)
+        self.hd = hd
+        self.st = np.zeros(C_SIZE)
+        self._previous: np.ndarray | None = None
+        z = np.zeros(3)
+        self.step(z, Reference(z, z, z, z, z, z), setup.servo_period)      # compile (or load the cache) now
+        self.reset()
+
+    @property
+    def previous_command(self) -> np.ndarray | None:
+        return self._previous
+
+    def reset(self) -> None:
+        self.st[:] = 0.0
+        self._previous = None
+
+    def retune(self, new: 'CompiledController') -> None:
+        if not isinstance(new, CompiledController):
+            raise TypeError(f'a compiled controller takes the gains of a CompiledController, not {type(new).__name__}')
+        if self.name != new.name:
+            raise ValueError(f'cannot retune {self.name} with the gains of {new.name}')
+        self.setup, self.F, self.I, self.command_limit = new.setup, new.F, new.I, new.command_limit
+
+    def step(self, q, ref, dt: float) -> np.ndarray:
+        if self.needs_task and (ref.xd is None or ref.xdd is None):
+            raise ValueError('dynamics compensation needs the task-space reference (ẋ_d, ẍ_d)')
+        f8 = np.float64
+        xd = ref.xd if self.needs_task else ref.q     # read only by the dynamics compensation
+        xdd = ref.xdd if self.needs_task else ref.q
+        u = controller_step(self.F, self.I, self.st, np.asarray(q, dtype=f8), np.asarray(ref.q, dtype=f8),
+                            np.asarray(ref.qd, dtype=f8), np.asarray(ref.qdd, dtype=f8), np.asarray(xd, dtype=f8),
+                            np.asarray(xdd, dtype=f8), float(dt), float(dt) ** 2, self.L, self.powfn, self.io,
+                            self.hd)
+        self._previous = u
+        return u
+
+
+def make_controller_stepper(setup) -> CompiledController:
+    """An object with ``step(q, ref, dt) -> command`` equal to ``config.build_controller(setup).step``."""
+    return CompiledController(setup)
 
 # --- the loops numpy itself calls ------------------------------------------------------------------------------
 
