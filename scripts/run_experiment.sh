@@ -50,7 +50,7 @@ start() { # start PKG EXE LOG [extra ros args...]
   pids[$exe]=$!
 }
 declare -A pids
-logs="$rundir/$name.logs"; mkdir -p "$logs"
+logs="$rundir/$name.logs"; rm -rf "$logs"; mkdir -p "$logs"   # a reused bag path must not show old logs
 echo "[run] domain $ROS_DOMAIN_ID, bag $bag"
 start parasync_record recorder_node "$logs/recorder.log" --params-file "$rec_params"
 start parasync_traj trajectory_node "$logs/trajectory.log"
