@@ -495,6 +495,39 @@ def _dynamics_compensation(q0, q1, q2, qd0, qd1, qd2, xdr0, xdr1, xdr2, xddr0, x
     return _solve3(JT, u0, u1, u2)
 
 
+@njit(cache=True, inline='always')
+def _rk4_period(x0, x1, x2, v0, v1, v2, f0, f1, f2, s, c, measured, P, pexact, coulomb, braking, L, io, hd, powfn,
+                substeps, h, hh, h6):
+    """integrators.rk4 over one servo period on y = (x, ẋ) under constant motor forces; ẍ depends on x through B
+    only. Stage j evaluates f at y + c_j h k_(j−1) (c = 0, ½, ½, 1) and adds w_j k_j (w = 1, 2, 2, 1) in the order
+    of (h / 6)(k1 + 2 k2 + 2 k3 + k4). ``measured``: (s, c) are already sin/cos of the pose (first stage)."""
+    for sub in range(substeps):
+        yB, w0, w1, w2 = x2, v0, v1, v2
+        for j in range(4):
+            if j > 0 or sub > 0 or not measured:
+                s = np.sin(yB)
+                c = np.cos(yB)
+            a0, a1, a2 = _plant_accel(s, c, w0, w1, w2, f0, f1, f2, P, pexact, coulomb, braking, L, io, hd, powfn)
+            if j == 0:
+                sx0, sx1, sx2, sv0, sv1, sv2 = w0, w1, w2, a0, a1, a2
+            elif j < 3:
+                sx0, sx1, sx2 = sx0 + 2.0 * w0, sx1 + 2.0 * w1, sx2 + 2.0 * w2
+                sv0, sv1, sv2 = sv0 + 2.0 * a0, sv1 + 2.0 * a1, sv2 + 2.0 * a2
+            else:
+                sx0, sx1, sx2 = sx0 + w0, sx1 + w1, sx2 + w2
+                sv0, sv1, sv2 = sv0 + a0, sv1 + a1, sv2 + a2
+            cj = h if j == 2 else hh
+            yB = x2 + cj * w2
+            w0, w1, w2 = v0 + cj * a0, v1 + cj * a1, v2 + cj * a2
+        x0 = x0 + h6 * sx0
+        x1 = x1 + h6 * sx1
+        x2 = x2 + h6 * sx2
+        v0 = v0 + h6 * sv0
+        v1 = v1 + h6 * sv1
+        v2 = v2 + h6 * sv2
+    return x0, x1, x2, v0, v1, v2
+
+
 @njit(cache=True, nogil=True)
 def simulate(P, I, rq, rqd, rqdd, rx, rxd, rxdd, noise, y0, L, powfn, q_meas, command, applied, x_true, hit,
              status, max_fe):
@@ -709,33 +742,8 @@ def simulate(P, I, rq, rqd, rqdd, rx, rxd, rxdd, noise, y0, L, powfn, q_meas, co
         applied[k, 0] = f0
         applied[k, 1] = f1
         applied[k, 2] = f2
-        for sub in range(substeps):        # integrators.rk4 on y = (x, ẋ); ẍ depends on x through B only
-            # stage j evaluates f at y + c_j h k_(j−1) (c = 0, ½, ½, 1) and adds w_j k_j (w = 1, 2, 2, 1) in the
-            # order of (h / 6)(k1 + 2 k2 + 2 k3 + k4); k_j = (w, ẍ(y_B, w))
-            yB, w0, w1, w2 = x2, v0, v1, v2
-            for j in range(4):
-                if j > 0 or sub > 0:       # stage 1 of the first substep is at the pose just measured
-                    s = np.sin(yB)
-                    c = np.cos(yB)
-                a0, a1, a2 = _plant_accel(s, c, w0, w1, w2, f0, f1, f2, P, pexact, coulomb, braking, L, io, hd,
-                                          powfn)
-                if j == 0:
-                    sx0, sx1, sx2, sv0, sv1, sv2 = w0, w1, w2, a0, a1, a2
-                elif j < 3:
-                    sx0, sx1, sx2 = sx0 + 2.0 * w0, sx1 + 2.0 * w1, sx2 + 2.0 * w2
-                    sv0, sv1, sv2 = sv0 + 2.0 * a0, sv1 + 2.0 * a1, sv2 + 2.0 * a2
-                else:
-                    sx0, sx1, sx2 = sx0 + w0, sx1 + w1, sx2 + w2
-                    sv0, sv1, sv2 = sv0 + a0, sv1 + a1, sv2 + a2
-                cj = h if j == 2 else hh
-                yB = x2 + cj * w2
-                w0, w1, w2 = v0 + cj * a0, v1 + cj * a1, v2 + cj * a2
-            x0 = x0 + h6 * sx0
-            x1 = x1 + h6 * sx1
-            x2 = x2 + h6 * sx2
-            v0 = v0 + h6 * sv0
-            v1 = v1 + h6 * sv1
-            v2 = v2 + h6 * sv2
+        x0, x1, x2, v0, v1, v2 = _rk4_period(x0, x1, x2, v0, v1, v2, f0, f1, f2, s, c, True, P, pexact, coulomb,
+                                             braking, L, io, hd, powfn, substeps, h, hh, h6)
 
 
 
@@ -780,30 +788,8 @@ def plant_period(P, I, x, xd, u, drv, L, powfn, io, hd):
         Pb[F_BRAKE + 1] = drv[7]
         Pb[F_BRAKE + 2] = drv[8]
     x0, x1, x2, v0, v1, v2 = x[0], x[1], x[2], xd[0], xd[1], xd[2]
-    for sub in range(substeps):         # integrators.rk4, in the order of simulate
-        yB, w0, w1, w2 = x2, v0, v1, v2
-        for j in range(4):
-            s = np.sin(yB)
-            c = np.cos(yB)
-            a0, a1, a2 = _plant_accel(s, c, w0, w1, w2, f0, f1, f2, Pb, pexact, coulomb, braking, L, io, hd,
-                                      powfn)
-            if j == 0:
-                sx0, sx1, sx2, sv0, sv1, sv2 = w0, w1, w2, a0, a1, a2
-            elif j < 3:
-                sx0, sx1, sx2 = sx0 + 2.0 * w0, sx1 + 2.0 * w1, sx2 + 2.0 * w2
-                sv0, sv1, sv2 = sv0 + 2.0 * a0, sv1 + 2.0 * a1, sv2 + 2.0 * a2
-            else:
-                sx0, sx1, sx2 = sx0 + w0, sx1 + w1, sx2 + w2
-                sv0, sv1, sv2 = sv0 + a0, sv1 + a1, sv2 + a2
-            cj = h if j == 2 else hh
-            yB = x2 + cj * w2
-            w0, w1, w2 = v0 + cj * a0, v1 + cj * a1, v2 + cj * a2
-        x0 = x0 + h6 * sx0
-        x1 = x1 + h6 * sx1
-        x2 = x2 + h6 * sx2
-        v0 = v0 + h6 * sv0
-        v1 = v1 + h6 * sv1
-        v2 = v2 + h6 * sv2
+    x0, x1, x2, v0, v1, v2 = _rk4_period(x0, x1, x2, v0, v1, v2, f0, f1, f2, 0.0, 0.0, False, Pb, pexact, coulomb,
+                                         braking, L, io, hd, powfn, substeps, h, hh, h6)
     y = np.empty(6)
     y[0] = x0
     y[1] = x1
