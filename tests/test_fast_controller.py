@@ -172,33 +172,11 @@ def test_graph_with_numba_controller_and_plant_equals_the_in_process_runner_bit_
 
 def test_gain_change_mid_run_with_the_compiled_controller(tmp_path, monkeypatch):
     """Through the set-parameters callback: refused with the builders' reason, or applied from the next tick on."""
-    import json
     import os
-    from parasync_core import topics
-    from parasync_record import bag_reader
-    from test_runtime_params import set_params
-    domain = 110 + os.getpid() % 40
-    monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
+    from test_runtime_params import tune_mid_run
     engine = tmp_path / 'engine.yaml'
     engine.write_text('controller:\n  ros__parameters:\n    engine: numba\n')
-    bag = tmp_path / 'tuned.mcap'
-    cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 1.5, **{'graph.progress_every': 0.2}), engine)
-    p = gr.start(bag, cfgs, '--no-analysis')
-    try:
-        gr.wait_for_progress(tmp_path / 'tuned.logs' / 'plant.log')
-        bad = set_params(domain, 'controller', {'gains.sc_dc.D': [200.0, -1.0, 200.0]})
-        assert not bad[0].successful and 'gains.sc_dc.D: every value must be > 0' in bad[0].reason
-        ro = set_params(domain, 'controller', {'engine': 'numpy'})
-        assert not ro[0].successful and 'read-only' in ro[0].reason
-        ok = set_params(domain, 'controller', {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]})
-        assert ok[0].successful, ok[0].reason
-    finally:
-        out, _ = p.communicate(timeout=120)
-    assert p.returncode == 0, out
-    events = [json.loads(m.data) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])]
-    changed = [e for e in events if e['event'] == 'parameters_changed']
-    assert len(changed) == 1 and changed[0]['changes'] == {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]}
-    k = changed[0]['tick']
+    bag, cfgs, k = tune_mid_run(tmp_path, monkeypatch, 110 + os.getpid() % 40, {'engine': 'numpy'}, engine)
     g = analysis.load_run(bag)
     # the numpy controller retuned at the same tick, on the graph's own measurements and references
     setup = load_run(cfgs).controller

@@ -3,7 +3,6 @@ import json
 import os
 
 import numpy as np
-import pytest
 
 from parasync_core import runner, topics
 from parasync_record import analysis, bag_reader
@@ -44,17 +43,18 @@ def call_trigger(domain: int, name: str):
     return call_service(domain, Trigger, name, Trigger.Request())
 
 
-def test_gain_change_mid_run_is_validated_applied_and_recorded(tmp_path, monkeypatch):
-    domain = 150 + os.getpid() % 40
+def tune_mid_run(tmp_path, monkeypatch, domain: int, read_only: dict, *overlays) -> tuple:
+    """A 1.5 s SC–DC graph run in which a bad gain, a read-only key and then a good gain are set; returns the bag,
+    the configuration files and the tick the good change took effect."""
     monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
     bag = tmp_path / 'tuned.mcap'
-    cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 1.5, **{'graph.progress_every': 0.2}))
+    cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 1.5, **{'graph.progress_every': 0.2}), *overlays)
     p = gr.start(bag, cfgs, '--no-analysis')
     try:
         gr.wait_for_progress(tmp_path / 'tuned.logs' / 'plant.log')
         bad = set_params(domain, 'controller', {'gains.sc_dc.D': [200.0, -1.0, 200.0]})
         assert not bad[0].successful and 'gains.sc_dc.D: every value must be > 0' in bad[0].reason
-        ro = set_params(domain, 'controller', {'law': 'apd_dc'})
+        ro = set_params(domain, 'controller', read_only)
         assert not ro[0].successful and 'read-only' in ro[0].reason
         ok = set_params(domain, 'controller', {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]})
         assert ok[0].successful, ok[0].reason
@@ -64,7 +64,11 @@ def test_gain_change_mid_run_is_validated_applied_and_recorded(tmp_path, monkeyp
     events = [json.loads(m.data) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])]
     changed = [e for e in events if e['event'] == 'parameters_changed']
     assert len(changed) == 1 and changed[0]['changes'] == {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]}
-    k = changed[0]['tick']
+    return bag, cfgs, changed[0]['tick']
+
+
+def test_gain_change_mid_run_is_validated_applied_and_recorded(tmp_path, monkeypatch):
+    bag, cfgs, k = tune_mid_run(tmp_path, monkeypatch, 150 + os.getpid() % 40, {'law': 'apd_dc'})
     g, r = analysis.load_run(bag), runner.run_files(cfgs)
     assert 0 < k < len(r.t)
     np.testing.assert_array_equal(g.command[:k], r.command[:k])      # identical up to the change …
