@@ -1,0 +1,324 @@
+"""Hand-written CDR for the lock-step data path: sensor_msgs/JointState and trajectory_msgs/JointTrajectory.
+
+The nodes publish ``publisher.handle.publish_raw(bytes)`` and take ``subscription.handle.take_message(cls, True)``
+(raw bytes) instead of building rclpy message objects: a typed JointState take costs ≈ 12 µs and a typed
+500-point JointTrajectory several ms, while the functions here take a few µs (JointState) and some tens of µs
+(500 × 3 trajectory chunk).
+
+Format: XCDR1 ("plain CDR"), little-endian, encapsulation header ``00 01 00 00``. Every primitive is aligned to
+its size (doubles to 8), counted from the byte *after* the 4-byte header — so in the whole buffer doubles lie at
+offsets ≡ 4 (mod 8). A string is ``uint32 length-including-NUL`` + UTF-8 bytes + NUL; a sequence is
+``uint32 count`` + elements; an *empty* double sequence is only its count (no alignment to 8 follows it), as
+Fast CDR writes it. Padding bytes are written as zeros (rmw_fastrtps leaves them uninitialised).
+
+Decoding accepts any valid little-endian message of the type and ignores trailing bytes
+(``rclpy.serialization.serialize_message`` returns rmw_fastrtps's size *estimate*, which can exceed the data).
+Big-endian (``00 00``) and other encapsulations (XCDR2, parameter lists) are refused with ValueError, as is
+truncated or inconsistent input. Pure Python + numpy + struct; no ROS import.
+"""
+from __future__ import annotations
+
+import struct
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ['JointStateCodec', 'decode_joint_state', 'decode_joint_trajectory']
+
+NS = 1_000_000_000
+HEADER = b'\x00\x01\x00\x00'          # CDR_LE encapsulation, options 0
+_BODY = 4                              # alignment origin: the byte after the encapsulation header
+_U32 = struct.Struct('<I')
+_STAMP = struct.Struct('<iI')          # builtin_interfaces/Time (and Duration): int32 sec, uint32 nanosec
+_MIN_POINT = 4 * 4 + 8                 # a JointTrajectoryPoint with four empty sequences: 4 counts + Duration
+
+
+# ---------------------------------------------------------------------------------------------- encoding
+def _cdr_string(s: str, off: int) -> tuple[bytes, int]:
+    """``s`` as a CDR string starting at buffer offset ``off`` (padding first); returns (bytes, new offset)."""
+    raw = s.encode('utf-8')
+    if b'\x00' in raw:
+        raise ValueError(f'CDR strings cannot contain NUL: {s!r}')
+    pad = -off % 4
+    out = b'\x00' * pad + _U32.pack(len(raw) + 1) + raw + b'\x00'
+    return out, off + len(out)
+
+
+def _seq(x) -> Sequence[float]:
+    return x.tolist() if isinstance(x, np.ndarray) else x
+
+
+class JointStateCodec:
+    """Encoder of sensor_msgs/JointState with fixed joint names (and frame_id, '' by default).
+
+    Layout (buffer offsets; header ``00 01 00 00`` at 0)::
+
+        4   int32 stamp.sec, uint32 stamp.nanosec
+        12  string frame_id, uint32 len(name), string name[i] ...     <- constant, precomputed
+            pad to 4, uint32 len(position), [pad to 8, float64 position[...]]   (no pad to 8 if empty)
+            ... the same for velocity, effort
+
+    ``encode`` is one ``struct.Struct.pack`` (one cached Struct per combination of sequence lengths).
+    """
+
+    def __init__(self, names: Sequence[str], frame_id: str = '') -> None:
+        self.names = list(names)
+        self.frame_id = frame_id
+        prefix, off = _cdr_string(frame_id, _BODY + 8)
+        prefix += b'\x00' * (-off % 4) + _U32.pack(len(self.names))
+        off += -off % 4 + 4
+        for s in self.names:
+            b, off = _cdr_string(s, off)
+            prefix += b
+        self.prefix = prefix                           # buffer bytes 12 … end of the names (unpadded)
+        self._end = off
+        self._structs: dict[tuple[int, int, int], struct.Struct] = {}
+
+    def _struct(self, key: tuple[int, int, int]) -> struct.Struct:
+        fmt, off = f'<4siI{len(self.prefix)}s', self._end
+        for m in key:
+            pad = -off % 4
+            fmt += f'{pad}xI' if pad else 'I'
+            off += pad + 4
+            if m:
+                pad = -(off - _BODY) % 8
+                fmt += f'{pad}x{m}d' if pad else f'{m}d'
+                off += pad + 8 * m
+        s = self._structs[key] = struct.Struct(fmt)
+        return s
+
+    def encode(self, stamp_ns: int, position: Sequence[float] | np.ndarray = (),
+               velocity: Sequence[float] | np.ndarray = (), effort: Sequence[float] | np.ndarray = ()) -> bytes:
+        """Serialized JointState (header.stamp = divmod(stamp_ns, 1e9), as ``stamps.time_msg``).
+
+        Sequences may have any length (0 for a missing field, e.g. the controller's effort-only command).
+        Raises ValueError if the stamp's seconds do not fit an int32 or a value is not a float.
+        """
+        p, v, e = _seq(position), _seq(velocity), _seq(effort)
+        key = (len(p), len(v), len(e))
+        st = self._structs.get(key) or self._struct(key)
+        sec, nsec = divmod(stamp_ns, NS)
+        try:
+            return st.pack(HEADER, sec, nsec, self.prefix, key[0], *p, key[1], *v, key[2], *e)
+        except struct.error as exc:
+            raise ValueError(f'JointState not encodable (stamp {stamp_ns} ns, lengths {key}): {exc}') from None
+
+
+# ---------------------------------------------------------------------------------------------- decoding
+def _bytes(data) -> bytes:
+    if not isinstance(data, bytes):
+        data = bytes(data)
+    if len(data) < 12:
+        raise ValueError(f'CDR message truncated: {len(data)} bytes, not even header and stamp')
+    if data[0] != 0 or data[1] != 1:
+        kind = 'big-endian CDR is not supported' if data[:2] == b'\x00\x00' else 'unsupported encapsulation'
+        raise ValueError(f'{kind} (header {data[:4].hex(" ")}); expected little-endian XCDR1 00 01 00 00')
+    return data
+
+
+def _short(what: str, need: int, have: int) -> ValueError:
+    return ValueError(f'CDR message truncated or corrupt: {what} needs byte {need}, message has {have}')
+
+
+def _u32(data: bytes, pos: int, what: str) -> tuple[int, int]:
+    """uint32 at the next 4-aligned offset; returns (value, offset after it)."""
+    pos = (pos + 3) & ~3
+    if pos + 4 > len(data):
+        raise _short(what, pos + 4, len(data))
+    return _U32.unpack_from(data, pos)[0], pos + 4
+
+
+def _string(data: bytes, pos: int, what: str) -> tuple[str, int]:
+    ln, pos = _u32(data, pos, what)
+    if ln == 0:                                     # not written by Fast CDR, but read by it as ''
+        return '', pos
+    stop = pos + ln
+    if stop > len(data):
+        raise _short(what, stop, len(data))
+    if data[stop - 1] != 0:
+        raise ValueError(f'CDR message corrupt: {what} is not NUL-terminated (offset {pos})')
+    try:
+        return data[pos:stop - 1].decode('utf-8'), stop
+    except UnicodeDecodeError as exc:
+        raise ValueError(f'CDR message corrupt: {what} is not UTF-8 ({exc})') from None
+
+
+def _header_and_names(data: bytes, what: str) -> tuple[int, str, list[str], int]:
+    """stamp_ns, frame_id, names and the offset after the names (std_msgs/Header + string[])."""
+    sec, nsec = _STAMP.unpack_from(data, 4)
+    frame_id, pos = _string(data, 12, 'header.frame_id')
+    n, pos = _u32(data, pos, f'len({what})')
+    if 4 * n > len(data) - pos:
+        raise _short(f'{n} {what}', pos + 4 * n, len(data))
+    names = []
+    for i in range(n):
+        s, pos = _string(data, pos, f'{what}[{i}]')
+        names.append(s)
+    return sec * NS + nsec, frame_id, names, pos
+
+
+def _doubles(data: bytes, pos: int, what: str) -> tuple[np.ndarray, int]:
+    m, pos = _u32(data, pos, f'len({what})')
+    if m == 0:
+        return np.empty(0), pos
+    pos += (pos - _BODY) & 4                        # pos is 4-aligned: pad 4 unless already 8-aligned
+    stop = pos + 8 * m
+    if stop > len(data):
+        raise _short(f'{m} {what}', stop, len(data))
+    return np.frombuffer(data, '<f8', m, pos).copy(), stop
+
+
+_js_cache: tuple[bytes, tuple[str, ...], int] | None = None   # (buffer bytes 12…names end, names, end)
+
+
+def decode_joint_state(data: bytes) -> tuple[int, list[str], np.ndarray, np.ndarray, np.ndarray]:
+    """(stamp_ns, names, position, velocity, effort) of a serialized sensor_msgs/JointState.
+
+    Layout: see ``JointStateCodec``. Any frame_id (dropped), names and sequence lengths; the arrays are
+    fresh writable float64 copies (length 0 for an empty field). The bytes from frame_id to the end of the
+    names of the last message are cached, so a stream with fixed names skips parsing the strings.
+    Raises ValueError on truncated/corrupt input, big-endian or non-XCDR1 encapsulation.
+    """
+    global _js_cache
+    data = _bytes(data)
+    cache = _js_cache
+    if cache is not None and data.startswith(cache[0], 12):
+        _, names, pos = cache
+        sec, nsec = _STAMP.unpack_from(data, 4)
+        stamp_ns, names = sec * NS + nsec, list(names)
+    else:
+        stamp_ns, _, names, pos = _header_and_names(data, 'name')
+        _js_cache = (data[12:pos], tuple(names), pos)
+    position, pos = _doubles(data, pos, 'position')
+    velocity, pos = _doubles(data, pos, 'velocity')
+    effort, pos = _doubles(data, pos, 'effort')
+    return stamp_ns, names, position, velocity, effort
+
+
+def _point_layout(start: int, counts: Sequence[int]) -> tuple[list[int], list[int], int]:
+    """Count offsets, first-double offsets and end of a JointTrajectoryPoint at buffer offset ``start``
+    (4-aligned) whose four sequences have ``counts`` elements (pure arithmetic, nothing read)."""
+    pos, cnt, dat = start, [], []
+    for m in counts:
+        cnt.append(pos)
+        pos += 4
+        if m:
+            pos += (pos - _BODY) & 4
+        dat.append(pos)
+        pos += 8 * m
+    return cnt, dat, pos + 8                        # + builtin_interfaces/Duration time_from_start
+
+
+def _ragged(what: str, lengths) -> ValueError:
+    return ValueError(f'JointTrajectory points have differing numbers of {what} '
+                      f'({sorted(set(lengths))}); only equal lengths are supported')
+
+
+def _trajectory_slow(data: bytes, start: int, n_points: int) -> list[np.ndarray]:
+    """Point-by-point walk (for points whose lengths differ): positions, velocities, accelerations.
+    Efforts may differ between points; the other three may not."""
+    dat = np.empty((n_points, 3), dtype=np.int64)
+    lens = np.empty((n_points, 3), dtype=np.int64)
+    pos = start
+    fields = ('positions', 'velocities', 'accelerations', 'effort')
+    for k in range(n_points):
+        for f, name in enumerate(fields):
+            m, pos = _u32(data, pos, f'len(points[{k}].{name})')
+            if m:
+                pos += (pos - _BODY) & 4
+            if f < 3:
+                dat[k, f], lens[k, f] = pos, m
+            pos += 8 * m
+            if pos > len(data):
+                raise _short(f'{m} points[{k}].{name}', pos, len(data))
+        pos += 8
+        if pos > len(data):
+            raise _short(f'points[{k}].time_from_start', pos, len(data))
+    out = []
+    f64 = np.frombuffer(data, '<f8', (len(data) - _BODY) // 8, _BODY)
+    for f in range(3):
+        if (lens[:, f] != lens[0, f]).any():
+            raise _ragged(fields[f], lens[:, f].tolist())
+        m = int(lens[0, f])
+        out.append(f64[((dat[:, f] - _BODY) >> 3)[:, None] + np.arange(m)] if m else np.empty((n_points, 0)))
+    return out
+
+
+def _trajectory_uniform(data: bytes, start: int, n_points: int, counts: list[int]) -> list[np.ndarray] | None:
+    """Positions, velocities, accelerations if every point has the first point's ``counts``, else None.
+
+    A point's layout depends only on its phase (buffer offset mod 8: 0 or 4) and the phase of point k + 1
+    is a function of that of point k, so from point 1 on the phases repeat with a period of two points
+    (p1, p2, p1, p2, …; constant if p2 = p1) and a pair of points spans a fixed D ≡ 0 (mod 8) bytes. The
+    pairs are then a 2-D uint32 / float64 view of shape (pairs, D / 4 or D / 8) of the buffer, and each
+    field one column gather from it; point 0 and an unpaired last point are read on their own.
+    """
+    lay0 = _point_layout(start, counts)
+    lay1 = _point_layout(lay0[2], counts)
+    lay2 = _point_layout(lay1[2], counts)
+    end0, pair = lay0[2], lay2[2] - lay0[2]
+    n_pairs, rest = divmod(n_points - 1, 2)
+    tail = end0 + n_pairs * pair                            # offset of the unpaired last point (if any)
+    if tail + rest * (lay1[2] - end0) > len(data):
+        return None                                         # not uniform, or truncated: the slow walk says
+    cnt = np.array(counts, dtype=np.uint32)
+    if n_pairs:
+        v = np.frombuffer(data, '<u4', n_pairs * pair // 4, end0).reshape(n_pairs, pair // 4)
+        cols = [(c - end0) >> 2 for c in lay1[0] + lay2[0]]
+        if not (v[:, cols] == np.concatenate((cnt, cnt))).all():
+            return None
+    if rest and tuple(_U32.unpack_from(data, c - end0 + tail)[0] for c in lay1[0]) != tuple(counts):
+        return None
+    o = end0 - ((end0 - _BODY) & 4)                         # doubles lie at offsets ≡ 4 (mod 8)
+    f = np.frombuffer(data, '<f8', n_pairs * pair // 8, o).reshape(n_pairs, pair // 8) if n_pairs else None
+    out = []
+    for i in range(3):
+        m = counts[i]
+        a = np.empty((n_points, m))
+        if m:
+            a[0] = np.frombuffer(data, '<f8', m, lay0[1][i])
+            if n_pairs:
+                c1, c2 = (lay1[1][i] - o) >> 3, (lay2[1][i] - o) >> 3
+                cols = np.concatenate((np.arange(c1, c1 + m), np.arange(c2, c2 + m)))
+                np.take(f, cols, axis=1, out=a[1:1 + 2 * n_pairs].reshape(n_pairs, 2 * m), mode='clip')
+            if rest:
+                a[-1] = np.frombuffer(data, '<f8', m, lay1[1][i] - end0 + tail)
+        out.append(a)
+    return out
+
+
+def decode_joint_trajectory(data: bytes) -> tuple[int, list[str], np.ndarray, np.ndarray, np.ndarray]:
+    """(stamp_ns, joint_names, positions, velocities, accelerations) of a serialized JointTrajectory.
+
+    Layout: Header (Time stamp, string frame_id), string[] joint_names, uint32 len(points), then per point
+    four float64 sequences positions, velocities, accelerations, effort (each: pad to 4, uint32 count,
+    [pad to 8, doubles]) and Duration time_from_start (int32 sec, uint32 nanosec). frame_id, effort and
+    time_from_start are checked for bounds and dropped.
+
+    The arrays are float64 of shape (P, m) with m the field's length (m = 0 for empty velocities etc.;
+    (0, len(joint_names)) each when there are no points). All points must have the same number of
+    positions, of velocities and of accelerations (ValueError otherwise); efforts may differ.
+
+    Fast path (equal lengths, as the project always sends): offsets by integer arithmetic, every point's
+    counts checked and the doubles gathered through 2-D numpy views (see ``_trajectory_uniform``);
+    otherwise a point-by-point walk.
+    Raises ValueError on truncated/corrupt input, big-endian or non-XCDR1 encapsulation.
+    """
+    data = _bytes(data)
+    stamp_ns, _, names, pos = _header_and_names(data, 'joint_names')
+    n_points, pos = _u32(data, pos, 'len(points)')
+    if n_points == 0:
+        z = np.empty((0, len(names)))
+        return stamp_ns, names, z, z.copy(), z.copy()
+    if n_points * _MIN_POINT > len(data) - pos:
+        raise _short(f'{n_points} points', pos + n_points * _MIN_POINT, len(data))
+    start = pos
+    counts = []                                     # the first point's, read in order
+    for name in ('positions', 'velocities', 'accelerations', 'effort'):
+        m, pos = _u32(data, pos, f'len(points[0].{name})')
+        counts.append(m)
+        pos += ((pos - _BODY) & 4 if m else 0) + 8 * m
+    out = _trajectory_uniform(data, start, n_points, counts)
+    if out is None:
+        out = _trajectory_slow(data, start, n_points)
+    return stamp_ns, names, out[0], out[1], out[2]
