@@ -6,5 +6,6 @@
   ros__parameters:
     graph:
       mode: realtime
+      deployment: separate        # the controller a separate process, its latency part of what the servo loop sees
       clock_every: 1
       diagnostics_every: 20       # 10 Hz

@@ -8,6 +8,7 @@
     servo_period: 1.0e-3          # s: 1 kHz (PMAC's 10 kHz is out of reach for Python processes over DDS)
     graph:
       mode: realtime
+      deployment: separate        # the controller a separate process, its latency part of what the servo loop sees
       clock_every: 10             # /clock at 100 Hz: every /clock wakes every use_sim_time node
       diagnostics_every: 100      # 10 Hz
 

@@ -34,34 +34,56 @@ rundir=$(dirname "$bag"); name=$(basename "$bag" .mcap)
 # 1. Validate every configuration before starting any node (the in-process loader is the same validator).
 "$venv/bin/parasync-sim" --check "${configs[@]}" || { echo "[run] configuration refused, nothing started" >&2; exit 2; }
 
+# 2. How to start the graph (graph.deployment, graph.cpu_affinity; README "Speed"): validated by the nodes' own
+#    reader, so a bad value stops here with the key named.
+read -r deployment affinity servo_cpus other_cpus < <("$venv/bin/python" -c 'import os, sys
+from parasync_core.config import ConfigError, load_param_files
+from parasync_ros.graph import GraphOptions
+try:
+    g = GraphOptions.read(load_param_files(sys.argv[1:])["plant"])
+except ConfigError as exc:
+    sys.exit(f"[run] configuration refused, nothing started: {exc}")
+cpus = sorted(os.sched_getaffinity(0))
+print(g.deployment, g.cpu_affinity, cpus[0], ",".join(map(str, cpus[1:])) or "-")' "${configs[@]}") || exit 2
+pin_servo=() pin_other=()
+if [ "$affinity" = split ] && [ "$other_cpus" != - ]; then   # the lock-step pair on one core, the rest elsewhere
+  pin_servo=(taskset -c "$servo_cpus") pin_other=(taskset -c "$other_cpus")
+fi
+
 parasync_claim_domain || exit 1
 trap parasync_release_domain EXIT
 params=(); for c in "${configs[@]}"; do params+=(--params-file "$c"); done
 rec_params="$rundir/$name.recorder.yaml"
 printf 'recorder:\n  ros__parameters:\n    output: %s\n' "$bag" > "$rec_params"
 
-start() { # start PKG EXE LOG [extra ros args...]
-  local pkg=$1 exe=$2 log=$3; shift 3
+start() { # start servo|other PKG EXE LOG [extra ros args...]
+  local role=$1 pkg=$2 exe=$3 log=$4; shift 4
+  local pin=("${pin_other[@]}"); [ "$role" = servo ] && pin=("${pin_servo[@]}")
   if command -v ros2 >/dev/null 2>&1 && ros2 pkg prefix "$pkg" >/dev/null 2>&1; then
-    ros2 run "$pkg" "$exe" --ros-args "${params[@]}" "$@" >"$log" 2>&1 &
+    "${pin[@]}" ros2 run "$pkg" "$exe" --ros-args "${params[@]}" "$@" >"$log" 2>&1 &
   else
-    "$venv/bin/$exe" --ros-args "${params[@]}" "$@" >"$log" 2>&1 &
+    "${pin[@]}" "$venv/bin/$exe" --ros-args "${params[@]}" "$@" >"$log" 2>&1 &
   fi
   pids[$exe]=$!
 }
 declare -A pids
 logs="$rundir/$name.logs"; rm -rf "$logs"; mkdir -p "$logs"   # a reused bag path must not show old logs
-echo "[run] domain $ROS_DOMAIN_ID, bag $bag"
-start parasync_record recorder_node "$logs/recorder.log" --params-file "$rec_params"
-start parasync_traj trajectory_node "$logs/trajectory.log"
-start parasync_control controller_node "$logs/controller.log"
-start parasync_plant plant_node "$logs/plant.log"
+echo "[run] domain $ROS_DOMAIN_ID, $deployment deployment, CPUs ${pin_servo[*]:-any} | ${pin_other[*]:-any}, bag $bag"
+start other parasync_record recorder_node "$logs/recorder.log" --params-file "$rec_params"
+start other parasync_traj trajectory_node "$logs/trajectory.log"
+if [ "$deployment" = composed ]; then   # plant + controller in one process, one loop
+  start servo parasync_plant cabinet_node "$logs/cabinet.log"
+  ln -s cabinet.log "$logs/plant.log"; ln -s cabinet.log "$logs/controller.log"
+else
+  start servo parasync_control controller_node "$logs/controller.log"
+  start servo parasync_plant plant_node "$logs/plant.log"
+fi
 
 stop_all() { for n in "${!pids[@]}"; do kill -INT "${pids[$n]}" 2>/dev/null; done; }
 interrupted=0
 trap 'interrupted=1; echo "[run] interrupted: stopping every node (the bag is kept)"; stop_all' INT TERM
 
-# 2. Supervise: show the plant's progress; the first node to die with an error stops the run.
+# 3. Supervise: show the plant's progress; the first node to die with an error stops the run.
 tail -n +1 -F "$logs/plant.log" 2>/dev/null | grep --line-buffered -E 'tick|complete|error' &
 tailer=$!
 status=0 failed=""

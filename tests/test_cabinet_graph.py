@@ -21,7 +21,8 @@ def test_watchdog_disables_the_amplifiers_n_periods_after_the_controller_is_kill
     bag = tmp_path / 'watchdog.mcap'
     rec = tmp_path / 'rec.yaml'
     rec.write_text('recorder: {ros__parameters: {timeout: 3.0}}\n')   # the dead controller never says goodbye
-    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 1.0, **{'graph.progress_every': 0.2}), rec),
+    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 1.0, **{'graph.progress_every': 0.2,
+                                                                  'graph.deployment': 'separate'}), rec),
                  '--no-analysis', '--keep-going')
     gr.wait_for_progress(tmp_path / 'watchdog.logs' / 'plant.log')
     subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', 'controller_node'], check=True)

@@ -17,11 +17,16 @@ import graph_runs as gr
 FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command')
 
 
-@pytest.fixture(scope='module', params=['apd_dc', 'sc_dc'])
+SEPARATE = {'graph.deployment': 'separate'}   # one process per node (default: plant + controller composed)
+
+
+@pytest.fixture(scope='module', params=[('apd_dc', 'composed'), ('sc_dc', 'composed'), ('sc_dc', 'separate')],
+                ids=lambda p: '-'.join(p))
 def graph_run(request, tmp_path_factory):
-    tmp = tmp_path_factory.mktemp(request.param)
-    cfgs = gr.configs(request.param, gr.short_config(tmp, 0.15))
-    bag = tmp / f'{request.param}.mcap'
+    law, deployment = request.param
+    tmp = tmp_path_factory.mktemp(f'{law}-{deployment}')
+    cfgs = gr.configs(law, gr.short_config(tmp, 0.15, **{'graph.deployment': deployment}))
+    bag = tmp / f'{law}.mcap'
     done = gr.run(bag, cfgs)
     assert done.returncode == 0, done.stdout
     return bag, cfgs, done.stdout
@@ -101,7 +106,7 @@ def test_ctrl_c_leaves_a_readable_closed_bag(tmp_path):
 
 def test_a_dead_controller_stops_the_run_and_is_named(tmp_path):
     bag = tmp_path / 'dead.mcap'
-    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 2.0, **{'graph.progress_every': 0.2})),
+    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 2.0, **SEPARATE, **{'graph.progress_every': 0.2})),
                  '--no-analysis')
     gr.wait_for_progress(tmp_path / 'dead.logs' / 'plant.log')
     subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', 'controller_node'], check=True)

@@ -19,8 +19,8 @@ from parasync_core import topics
 from parasync_core.config import ConfigError, Flat, build_controller, controller_from
 from parasync_core.refbuffer import ReferenceBuffer
 from parasync_core.schema import runtime_tunable
-from parasync_ros import graph, params
-from parasync_ros.stamps import tick_of, time_msg
+from parasync_ros import graph, params, wire
+from parasync_ros.stamps import tick_of_ns
 
 NAME = 'controller'
 NEEDS_TASK = ('apd_dc', 'sc_dc')   # laws with model-based dynamics compensation use x_d, ẋ_d, ẍ_d
@@ -44,13 +44,12 @@ class ControllerNode(graph.GraphNode):
         self.measurements: dict[int, np.ndarray] = {}
         self.next_tick = 0
         self.lost: str | None = None
-        self.names: list[str] = []
+        self.codec: wire.JointStateCodec | None = None   # /joint_commands, with the names /joint_states has
         self.cmd_pub = self.publisher(JointState, topics.JOINT_COMMANDS)
-        self.subscribe(JointState, topics.JOINT_STATES, self.on_state)
+        self.subscribe(JointState, topics.JOINT_STATES, self.on_state, raw=True)
         for topic, space in ((topics.REFERENCE_JOINT, 'joint'), (topics.REFERENCE_TASK, 'task')):
-            self.subscribe(JointTrajectory, topic, lambda m, s=space: self.on_reference(m, s))
-        if opts.wait == 'waitset':
-            self.use_waitset()
+            self.subscribe(JointTrajectory, topic, lambda m, s=space: self.on_reference(m, s), raw=True)
+        self.start_loop(opts.wait)
 
     @staticmethod
     def build(setup):
@@ -80,16 +79,17 @@ class ControllerNode(graph.GraphNode):
         self.event('parameters_changed', tick=k, changes=changes)
         self.get_logger().info(f'gains changed from tick {k}: {changes}')
 
-    def on_reference(self, msg: JointTrajectory, space: str) -> None:
-        k0 = tick_of(msg.header.stamp, self.tick_ns)
-        pts = msg.points
-        self.buffer.add(space, k0, np.array([p.positions for p in pts]), np.array([p.velocities for p in pts]),
-                        np.array([p.accelerations for p in pts]))
+    # -- callbacks (serialized messages: parasync_ros.wire) ------------------------------------------------
+    def on_reference(self, data: bytes, space: str) -> None:
+        stamp_ns, _, pos, vel, acc = wire.decode_joint_trajectory(data)
+        self.buffer.add(space, tick_of_ns(stamp_ns, self.tick_ns), pos, vel, acc)
         self.answer_ready_ticks()
 
-    def on_state(self, msg: JointState) -> None:
-        self.names = list(msg.name)
-        self.measurements[tick_of(msg.header.stamp, self.tick_ns)] = np.asarray(msg.position, dtype=float)
+    def on_state(self, data: bytes) -> None:
+        stamp_ns, names, position, _, _ = wire.decode_joint_state(data)
+        if self.codec is None or self.codec.names != names:
+            self.codec = wire.JointStateCodec(names)
+        self.measurements[tick_of_ns(stamp_ns, self.tick_ns)] = position
         self.answer_ready_ticks()
 
     def answer_ready_ticks(self) -> None:
@@ -104,21 +104,29 @@ class ControllerNode(graph.GraphNode):
             if self.retuned is not None:
                 self.apply_retune(k)
             u = self.controller.step(self.measurements.pop(k), ref, self.setup.servo_period)
-            msg = JointState(name=self.names, effort=u.tolist())
-            msg.header.stamp = time_msg(k * self.tick_ns)
-            self.cmd_pub.publish(msg)
+            self.cmd_pub.publish(self.codec.encode(k * self.tick_ns, effort=u))
             self.count(topics.JOINT_COMMANDS)
             self.next_tick = k + 1
             self.buffer.release_before(k + 1)
 
     def run(self) -> None:
+        self.start()
+        self.spin_until(self.done, 'the end of the run')
+        self.end()
+
+    def start(self) -> None:
+        """Matched, the first reference here: announce ``ready`` (from then on callbacks do the work)."""
         self.wait_for_subscribers({topics.JOINT_COMMANDS: self.cmd_pub}, 1 + self.with_recorder)
         self.wait_for_publishers([topics.JOINT_STATES])
         self.spin_until(lambda: self.buffer.get(0, self.need_task) is not None, 'the reference for tick 0')
         self.event('ready', law=self.setup.law)
         self.event('controller_info', law=self.setup.law, servo_period=self.setup.servo_period,
                    command_limit=self.setup.command_limit, sources=params.params_files(sys.argv))
-        self.spin_until(lambda: self.seen('run_complete', 'plant') or self.lost is not None, 'the end of the run')
+
+    def done(self) -> bool:
+        return self.seen('run_complete', 'plant') or self.lost is not None
+
+    def end(self) -> None:
         if self.lost:
             raise RuntimeError(f'lock-step broken: {self.lost}')
         self.finish()

@@ -32,8 +32,8 @@ from parasync_core.config import plant_from
 from parasync_core.refbuffer import ReferenceBuffer
 from parasync_core.runner import start_state
 from parasync_core.servo_stats import ServoStats
-from parasync_ros import graph, params
-from parasync_ros.stamps import tick_of, time_msg
+from parasync_ros import graph, params, wire
+from parasync_ros.stamps import tick_of_ns, time_msg
 
 NAME = 'plant'
 SERVICE_EVERY = 50   # real time: ticks between executor passes (services, events)
@@ -61,15 +61,15 @@ class PlantNode(graph.GraphNode):
         self.references = ReferenceBuffer()
         self.clock_pub = self.publisher(Clock, topics.CLOCK)
         self.js_pub = self.publisher(JointState, topics.JOINT_STATES)
+        self.js_codec = wire.JointStateCodec(self.names)
         self.diag_pub = self.publisher(DiagnosticArray, topics.DIAGNOSTICS)
-        self.subscribe(JointState, topics.JOINT_COMMANDS, self.on_command)
-        self.subscribe(JointTrajectory, topics.REFERENCE_JOINT, self.on_reference)
+        self.subscribe(JointState, topics.JOINT_COMMANDS, self.on_command, raw=True)
+        self.subscribe(JointTrajectory, topics.REFERENCE_JOINT, self.on_reference, raw=True)
         self.create_service(Trigger, '~/estop', lambda req, res: self.request(res, 'estop'))
         self.create_service(Trigger, '~/enable', lambda req, res: self.request(res, 'enable'))
         for f in self.setup.safety.faults:
             self.create_service(Trigger, f'~/fault/{f.name}', lambda req, res, n=f.name: self.request(res, 'fault', n))
-        if self.g.wait == 'waitset':
-            self.use_waitset()
+        self.start_loop(self.g.wait)
 
     def make_transition(self):
         """(state, command, drive) → next state: ``plant.transition`` (engine numpy) or its compiled twin, equal bit
@@ -79,14 +79,14 @@ class PlantNode(graph.GraphNode):
             return make_stepper(self.p)
         return lambda state, command, drive=None: pl.transition(state, command, self.p, drive)
 
-    # -- callbacks ----------------------------------------------------------------------------------------
-    def on_command(self, msg: JointState) -> None:
-        self.command[tick_of(msg.header.stamp, self.tick_ns)] = np.asarray(msg.effort, dtype=float)
+    # -- callbacks (serialized messages: parasync_ros.wire) ------------------------------------------------
+    def on_command(self, data: bytes) -> None:
+        stamp_ns, _, _, _, effort = wire.decode_joint_state(data)
+        self.command[tick_of_ns(stamp_ns, self.tick_ns)] = effort
 
-    def on_reference(self, msg: JointTrajectory) -> None:
-        pts = msg.points
-        self.references.add('joint', tick_of(msg.header.stamp, self.tick_ns), np.array([p.positions for p in pts]),
-                            np.array([p.velocities for p in pts]), np.array([p.accelerations for p in pts]))
+    def on_reference(self, data: bytes) -> None:
+        stamp_ns, _, q, qd, qdd = wire.decode_joint_trajectory(data)
+        self.references.add('joint', tick_of_ns(stamp_ns, self.tick_ns), q, qd, qdd)
 
     def request(self, res: Trigger.Response, what: str, fault: str | None = None) -> Trigger.Response:
         """Service requests take effect at the start of the next tick (never in the middle of one)."""
@@ -119,12 +119,8 @@ class PlantNode(graph.GraphNode):
         if k % self.g.clock_every == 0 or k == self.setup.ticks:
             self.clock_pub.publish(Clock(clock=stamp))
             self.count(topics.CLOCK)
-        msg = JointState(name=self.names)
-        msg.header.stamp = stamp
-        msg.position = q.tolist()
-        msg.velocity = ((q - q_prev) / self.p.servo_period).tolist() if q_prev is not None else [0.0] * len(q)
-        msg.effort = self.state.applied.tolist()
-        self.js_pub.publish(msg)
+        velocity = (q - q_prev) / self.p.servo_period if q_prev is not None else [0.0] * len(q)
+        self.js_pub.publish(self.js_codec.encode(k * self.tick_ns, q, velocity, self.state.applied))
         self.count(topics.JOINT_STATES)
 
     def publish_events(self) -> None:
@@ -162,10 +158,9 @@ class PlantNode(graph.GraphNode):
 
     def command_realtime(self, k: int) -> np.ndarray | None:
         """The newest command answering tick k − 1 or later; older ones arrived too late."""
-        self.take_all(topics.JOINT_COMMANDS, JointState)
-        self.take_all(topics.REFERENCE_JOINT, JointTrajectory)
+        self.loop.take()
         if k % SERVICE_EVERY == 0:
-            self.executor_.spin_once(timeout_sec=0)  # services and events, a few times per second
+            self.loop.executor.spin_once(timeout_sec=0)  # services and events, a few times per second
         fresh = None
         for j in sorted(self.command):
             u = self.command.pop(j)

@@ -27,22 +27,23 @@ from . import params
 from .qos import profile
 
 
+DEPLOYMENTS = ('composed', 'separate')
 EXECUTOR_EVERY = 0.05   # s of wall time between executor passes when waiting with the wait set
 
 
 class WaitSet:
-    """One rcl wait set over a node's subscriptions, built once (rclpy's executor rebuilds its own on every
+    """One rcl wait set over a list of subscriptions, built once (rclpy's executor rebuilds its own on every
     spin_once). Internal rclpy API, hence this wrapper; ``of`` returns None where it is missing."""
 
-    def __init__(self, node: Node, impl) -> None:
-        self.subs = list(node.subs.values())
-        self.ws = impl.WaitSet(len(self.subs), 0, 0, 0, 0, 0, node.context.handle)
+    def __init__(self, subs: list, context, impl) -> None:
+        self.subs = subs
+        self.ws = impl.WaitSet(len(subs), 0, 0, 0, 0, 0, context.handle)
 
     @classmethod
-    def of(cls, node: Node) -> 'WaitSet | None':
+    def of(cls, subs: list, context) -> 'WaitSet | None':
         try:
             from rclpy.impl.implementation_singleton import rclpy_implementation as impl
-            return cls(node, impl)
+            return cls(subs, context, impl)
         except (ImportError, AttributeError, TypeError):  # pragma: no cover - other rclpy versions
             return None
 
@@ -54,6 +55,65 @@ class WaitSet:
                 held.enter_context(sub.handle)
                 self.ws.add_subscription(sub.handle)
             self.ws.wait(int(timeout * 1e9))
+
+
+class Loop:
+    """How a process waits for and dispatches its messages: one executor over its nodes and, with ``graph.wait:
+    waitset``, one wait set over all their subscriptions, whose messages are taken straight from the handles.
+
+    One node per process normally. The composed cabinet (``compose``: plant and controller in one process)
+    shares one loop: a message one node publishes is taken by the other in the same pass, with no wake-up —
+    a lock-step tick then costs two intra-process deliveries instead of two cross-process round trips.
+    """
+
+    def __init__(self, nodes: list['GraphNode'], wait: str) -> None:
+        self.nodes = nodes
+        self.executor = SingleThreadedExecutor(context=nodes[0].context)
+        for node in nodes:
+            self.executor.add_node(node)   # a node belongs to one executor: this replaces any earlier one
+        subs = [sub for node in nodes for sub in node.subs.values()]
+        self.waitset = WaitSet.of(subs, nodes[0].context) if wait == 'waitset' else None
+        self.takers = [(sub.handle, getattr(sub.handle, 'take_message', None), sub.msg_type, sub.raw, sub.callback)
+                       for sub in subs]
+        if any(take is None for _, take, _, _, _ in self.takers):  # pragma: no cover - other rclpy versions
+            self.waitset = None
+        self.executor_at = 0.0
+
+    def pump(self, timeout: float) -> None:
+        """Process what has arrived; if nothing had, wait up to ``timeout`` s for a message first."""
+        if self.waitset is None:
+            self.executor.spin_once(timeout_sec=timeout)
+            return
+        now = time.monotonic()
+        if now - self.executor_at > EXECUTOR_EVERY:   # services, parameters, sim time
+            self.executor_at = now
+            self.executor.spin_once(timeout_sec=0)
+        if not self.take():
+            self.waitset.wait(timeout)
+            self.take()
+
+    def take(self) -> int:
+        """Take every waiting message of every subscription and run its callback, without the executor (a
+        real-time loop cannot afford ``spin_once``: ≈ 80 µs and one callback per call). Handle-level
+        ``take_message`` is internal rclpy API (see ``__init__`` for the fallback). Returns how many."""
+        if self.waitset is None:
+            self.executor.spin_once(timeout_sec=0)
+            return 0
+        n = 0
+        for handle, take, msg_type, raw, callback in self.takers:
+            with handle:
+                while (got := take(msg_type, raw)) is not None:
+                    callback(got[0])   # the counted callback of GraphNode.subscribe
+                    n += 1
+        return n
+
+
+def compose(nodes: list['GraphNode'], wait: str) -> Loop:
+    """Let ``nodes`` (built in this process) share one :class:`Loop`."""
+    loop = Loop(nodes, wait)
+    for node in nodes:
+        node.loop = loop
+    return loop
 
 
 @dataclass(frozen=True)
@@ -71,7 +131,16 @@ class GraphOptions:
     graph.wait            how a node waits for its next message: 'waitset' (default: one rcl wait set built
                           once, messages taken straight from the subscriptions, the executor only every 50 ms
                           for services; about ⅓ less Python per message) or 'executor' (rclpy's
-                          SingleThreadedExecutor.spin_once for everything)
+                          SingleThreadedExecutor.spin_once for everything). Both block in the kernel while
+                          nothing has arrived: no core is burnt waiting.
+    graph.deployment      how the run script starts the graph: 'composed' (default: the plant and the controller
+                          nodes in one process, ``cabinet_node``, sharing one loop — like the cabinet's CPU
+                          running servo law and drives; the trajectory and recorder nodes in their own) or
+                          'separate' (one process per node). Same nodes, topics and numbers (tests).
+    graph.cpu_affinity    where the run script puts the processes: 'split' (default: the lock-step pair — the
+                          cabinet, or plant and controller — on the first usable CPU, trajectory and recorder on
+                          the others, with ``taskset``; nothing is pinned with one usable CPU) or 'none'. A
+                          serial loop gains most from its two ends sharing one core (no cross-core wake-up).
     graph.clock_every     int, the plant publishes /clock every this many ticks (and at the last one).
                           Lock-step logic never reads a clock — ticks come from message stamps — so /clock only
                           drives the nodes' ROS time (logging, timers); every /clock message wakes every
@@ -87,6 +156,8 @@ class GraphOptions:
     publish_every: int = 1
     diagnostics_every: int = 1000
     wait: str = 'waitset'
+    deployment: str = 'composed'
+    cpu_affinity: str = 'split'
 
     @classmethod
     def read(cls, flat: Flat) -> 'GraphOptions':
@@ -98,8 +169,12 @@ class GraphOptions:
                    r.get('graph.progress_every', d.progress_every), r.get('graph.timeout', d.timeout),
                    r.get('graph.clock_every', d.clock_every, int), r.get('graph.mode', d.mode, str),
                    r.get('graph.publish_every', d.publish_every, int),
-                   r.get('graph.diagnostics_every', d.diagnostics_every, int), r.get('graph.wait', d.wait, str))
+                   r.get('graph.diagnostics_every', d.diagnostics_every, int), r.get('graph.wait', d.wait, str),
+                   r.get('graph.deployment', d.deployment, str),
+                   r.get('graph.cpu_affinity', d.cpu_affinity, str))
         r.require('graph.wait', opts.wait in ('waitset', 'executor'), "'waitset' or 'executor'", opts.wait)
+        r.require('graph.deployment', opts.deployment in DEPLOYMENTS, "'composed' or 'separate'", opts.deployment)
+        r.require('graph.cpu_affinity', opts.cpu_affinity in ('split', 'none'), "'split' or 'none'", opts.cpu_affinity)
         for key in ('clock_every', 'publish_every', 'diagnostics_every'):
             r.require(f'graph.{key}', getattr(opts, key) >= 1, 'an integer ≥ 1', getattr(opts, key))
         r.require('graph.timeout', opts.timeout > 0, 'a time > 0 [s]', opts.timeout)
@@ -119,20 +194,18 @@ class GraphNode(Node):
         self.activity = 0
         self.subs: dict = {}
         self.subscribe(String, topics.EVENTS, self._on_event)
-        self.executor_ = SingleThreadedExecutor(context=self.context)
-        self.executor_.add_node(self)
+        self.loop: Loop | None = None
         self.peer_events: list[dict] = []
         self.published: dict[str, int] = {}
         self.timeout = GraphOptions.timeout
-        self.waitset: WaitSet | None = None
-        self.executor_at = 0.0
 
-    def subscribe(self, msg_type, topic: str, callback: Callable) -> None:
-        """Subscribe with the graph's QoS for ``topic``; every message counts as activity (see spin_until)."""
+    def subscribe(self, msg_type, topic: str, callback: Callable, raw: bool = False) -> None:
+        """Subscribe with the graph's QoS for ``topic``; every message counts as activity (see spin_until).
+        ``raw``: the callback gets the serialized CDR bytes (parasync_ros.wire decodes the data path)."""
         def counted(msg):
             self.activity += 1
             callback(msg)
-        self.subs[topic] = self.create_subscription(msg_type, topic, counted, profile(topic))
+        self.subs[topic] = self.create_subscription(msg_type, topic, counted, profile(topic), raw=raw)
 
     def publisher(self, msg_type, topic: str):
         """A publisher with the graph's QoS for ``topic``."""
@@ -165,38 +238,14 @@ class GraphNode(Node):
                 raise TimeoutError(f'{self.get_name()}: nothing received for {timeout:.0f} s while waiting for {what}')
             self.pump(0.05)
 
-    def use_waitset(self) -> None:
-        """From now on wait with one rcl wait set over our subscriptions (call after creating them all)."""
-        self.waitset = WaitSet.of(self)
+    def start_loop(self, wait: str) -> None:
+        """Give this node its own :class:`Loop` (call after creating every subscription; ``compose`` instead
+        shares one loop between the nodes of one process)."""
+        self.loop = Loop([self], wait)
 
     def pump(self, timeout: float) -> None:
-        """Wait up to ``timeout`` s for a message and process what arrived (wait set or executor)."""
-        if self.waitset is None:
-            self.executor_.spin_once(timeout_sec=timeout)
-            return
-        now = time.monotonic()
-        if now - self.executor_at > EXECUTOR_EVERY:   # services, parameters, sim time
-            self.executor_at = now
-            self.executor_.spin_once(timeout_sec=0)
-        self.waitset.wait(timeout)
-        for topic, sub in self.subs.items():
-            self.take_all(topic, sub.msg_type)
-
-    def take_all(self, topic: str, msg_type) -> int:
-        """Take every message waiting on our subscription to ``topic`` and run its callback, without the
-        executor (a real-time loop cannot afford ``spin_once``: ≈ 80 µs and one callback per call). Uses the
-        handle-level ``take_message`` (internal rclpy API); falls back to one ``spin_once`` where it is missing."""
-        sub = self.subs[topic]
-        take = getattr(sub.handle, 'take_message', None)
-        if take is None:  # pragma: no cover - other rclpy versions
-            self.executor_.spin_once(timeout_sec=0)
-            return 0
-        n = 0
-        with sub.handle:
-            while (got := take(msg_type, False)) is not None:
-                sub.callback(got[0])  # the counted callback of subscribe()
-                n += 1
-        return n
+        """Wait up to ``timeout`` s for a message and process what arrived (this process's :class:`Loop`)."""
+        self.loop.pump(timeout)
 
     def wait_for(self, done: Callable[[], bool], seconds: float) -> bool:
         """Process callbacks until ``done()`` or ``seconds`` of wall time passed; returns ``done()``."""
@@ -236,15 +285,16 @@ class GraphNode(Node):
             pub.wait_for_all_acked(rclpy.duration.Duration(seconds=5.0))
 
 
-def main(node_name: str, build: Callable[[], GraphNode], run: Callable[[GraphNode], None]) -> None:
-    """Jazzy-style main (ros2/demos talker.py): init, run, clean shutdown; config errors exit 2."""
+def main(node_name: str, build: Callable[[], GraphNode | tuple[GraphNode, ...]], run: Callable) -> None:
+    """Jazzy-style main (ros2/demos talker.py): init, run, clean shutdown; config errors exit 2. ``build`` makes
+    the process's node (or nodes: the composed cabinet), ``run`` gets what it made."""
     params.preflight(sys.argv, node_name)
     rclpy.init(args=sys.argv)
-    node = None
+    built = None
     code = 0
     try:
-        node = build()
-        run(node)
+        built = build()
+        run(built)
     except ConfigError as exc:
         code = 2
         print(f'[{node_name}] configuration error: {exc}', file=sys.stderr, flush=True)
@@ -254,7 +304,7 @@ def main(node_name: str, build: Callable[[], GraphNode], run: Callable[[GraphNod
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 130
     finally:
-        if node is not None:
+        for node in (built if isinstance(built, tuple) else () if built is None else (built,)):
             node.destroy_node()
         rclpy.try_shutdown()
     raise SystemExit(code)

@@ -19,4 +19,9 @@ def ns_of(stamp) -> int:
 
 def tick_of(stamp, tick_ns: int) -> int:
     """Tick index of a stamp."""
-    return round(ns_of(stamp) / tick_ns)
+    return tick_of_ns(ns_of(stamp), tick_ns)
+
+
+def tick_of_ns(ns: int, tick_ns: int) -> int:
+    """Tick index of a stamp in integer nanoseconds."""
+    return round(ns / tick_ns)

@@ -49,8 +49,7 @@ class TrajectoryNode(graph.GraphNode):
         self.pubs = {topics.REFERENCE_JOINT: self.publisher(JointTrajectory, topics.REFERENCE_JOINT),
                      topics.REFERENCE_TASK: self.publisher(JointTrajectory, topics.REFERENCE_TASK)}
         self.subscribe(Clock, topics.CLOCK, self.on_clock)
-        if opts.wait == 'waitset':
-            self.use_waitset()
+        self.start_loop(opts.wait)
 
     def on_clock(self, msg: Clock) -> None:
         self.clock_tick = tick_of(msg.clock, self.tick_ns)
