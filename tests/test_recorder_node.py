@@ -104,10 +104,11 @@ def assert_consecutive(path: Path, topic: str, n: int, truncated: bool = False) 
         assert (rstamp.sec, rstamp.nanosec) == (stamp.sec, stamp.nanosec)
 
 
-def test_recorder_stops_by_itself_with_every_message(tmp_path):
+@pytest.mark.parametrize('reliability', ['best_effort', 'reliable'])
+def test_recorder_stops_by_itself_with_every_message(tmp_path, reliability):
     env = ros_env()
     out = tmp_path / 'nested' / 'run.mcap'
-    rec = start_recorder(env, out)
+    rec = start_recorder(env, out, f'stream_reliability:={reliability}')
     pub = start_publisher(env, N)
     try:
         assert pub.wait(20) == 0, stop(pub) + stop(rec)
@@ -137,6 +138,12 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path):
     assert {t['topic_metadata']['name']: t['message_count'] for t in rb['topics_with_message_count']} == \
         info.counts
     assert json.loads(pub_out.strip().splitlines()[-1])['count'] == N
+
+
+def test_an_unknown_stream_reliability_stops_the_recorder_naming_the_parameter(tmp_path):
+    rec = start_recorder(ros_env(), tmp_path / 'x.mcap', 'stream_reliability:=sometimes')
+    out = rec.communicate(timeout=30)[0]
+    assert rec.returncode != 0 and 'stream_reliability' in out and 'sometimes' in out, out
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])

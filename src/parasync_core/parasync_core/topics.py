@@ -66,6 +66,10 @@ CLOCK_QOS = Qos(depth=1000)
 
 QOS: dict[str, Qos] = {t: DATA_QOS for t in TYPES} | {CLOCK: CLOCK_QOS, EVENTS: EVENTS_QOS}
 
+#: The per-tick streams (one message per servo tick, /clock every graph.clock_every ticks): what the lock-step
+#: loop's speed depends on. The recorder reads them best-effort by default (recorder ``stream_reliability``).
+STREAMS = (CLOCK, JOINT_STATES, JOINT_COMMANDS)
+
 
 def joint_names(n: int) -> list[str]:
     """Joint names q1 … qn, as in /joint_states."""

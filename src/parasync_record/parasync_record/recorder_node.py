@@ -3,7 +3,8 @@
 Parameters: ``output`` (.mcap path, required; parent directories are created), ``topics`` (default: all of
 :data:`parasync_core.topics.TYPES`), ``stop_on_complete`` (true), ``expect_nodes`` (plant, controller,
 trajectory), ``timeout`` (30 s of wall time without any message → close and exit), ``chunk_size`` (bytes),
-``queue_depth`` (10000: reader history per topic, whatever the topic's own depth), ``batch_ms`` (2 ms pause
+``queue_depth`` (10000: reader history per topic, whatever the topic's own depth), ``stream_reliability``
+(best_effort: how the per-tick streams are read, see the parameter's description), ``batch_ms`` (2 ms pause
 after each batch of takes, so it wakes a few hundred times per second instead of once per message).
 
 Log time = publish time = the simulated stamp in the message (clock / header.stamp, read from the CDR bytes
@@ -154,6 +155,10 @@ class Recorder(Node):
         self.timeout = float(self.get_parameter('timeout').value)
         chunk_size = int(self.get_parameter('chunk_size').value)
         self.queue_depth = int(self.get_parameter('queue_depth').value)
+        self.stream_reliability = str(self.get_parameter('stream_reliability').value)
+        if self.stream_reliability not in ('best_effort', 'reliable'):
+            raise ValueError(f"parameter stream_reliability: expected 'best_effort' or 'reliable', "
+                             f"got {self.stream_reliability!r}")
         self.batch_s = max(0.0, float(self.get_parameter('batch_ms').value) * 1e-3)
         self.flush_every = max(0.0, float(self.get_parameter('flush_every').value))
         self._flushed_at = time.monotonic()
@@ -215,6 +220,12 @@ class Recorder(Node):
         self.declare_parameter('queue_depth', DEFAULT_QUEUE_DEPTH, d(
             'history depth of each subscription (at least the topic\'s own): unread messages the recorder can '
             'fall behind by before DDS drops the oldest', type=ParameterType.PARAMETER_INTEGER, read_only=True))
+        self.declare_parameter('stream_reliability', 'best_effort', d(
+            'QoS of the recorder\'s readers of the per-tick streams (/clock, /joint_states, /joint_commands): '
+            'best_effort (default: a reliable reader in another process costs the lock-step loop ≈ 30–50 µs per '
+            'publish, README "Speed"; over shared memory into a queue_depth-deep history nothing is lost in '
+            'practice, and the counts check says so for every bag) or reliable',
+            type=ParameterType.PARAMETER_STRING, read_only=True))
         self.declare_parameter('flush_every', 0.5, d(
             'seconds of wall time between forced chunk flushes: a killed recorder loses at most this much, '
             'whatever chunk_size (0: flush only when a chunk is full)', dynamic_typing=True))
@@ -226,9 +237,11 @@ class Recorder(Node):
     def _reader_qos(self, topic: str):
         """The graph's QoS for ``topic`` with a history of at least ``queue_depth``: a KEEP_LAST reader whose
         history is full drops its oldest unread sample silently (reliability does not help), and reader
-        depth is local, so publishers' (shallow) profiles stay compatible."""
+        depth is local, so publishers' (shallow) profiles stay compatible. The per-tick streams
+        (``topics.STREAMS``) are read with ``stream_reliability``."""
         q = tp.QOS[topic]
-        return to_rclpy(tp.Qos(max(q.depth, self.queue_depth), q.reliability, q.durability))
+        rel = self.stream_reliability if topic in tp.STREAMS else q.reliability
+        return to_rclpy(tp.Qos(max(q.depth, self.queue_depth), rel, q.durability))
 
     def _queue_cb(self, topic: str) -> Callable[[bytes], None]:
         return lambda data: self._queued.append((topic, data))  # used only in executor fallback mode
