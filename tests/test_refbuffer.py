@@ -33,3 +33,37 @@ def test_release_forgets_only_chunks_that_ended():
     assert len(b) == 1 and b.get(4, need_task=False) is None and b.get(5, need_task=False) is not None
     b.release_before(9)
     assert len(b) == 1
+
+
+def test_cached_lookups_equal_a_plain_search_through_random_adds_gets_and_releases():
+    """The current-chunk cache and the early-out of release_before change no answer."""
+    rng = np.random.default_rng(3)
+    b, stored = ReferenceBuffer(), {'joint': {}, 'task': {}}
+    k0 = {'joint': 0, 'task': 0}
+    for _ in range(400):
+        op, space = rng.integers(3), ('joint', 'task')[rng.integers(2)]
+        if op == 0:
+            n = int(rng.integers(1, 7))
+            arrays = chunk(k0[space], n, scale=rng.normal())
+            b.add(space, k0[space], *arrays)
+            stored[space][k0[space]] = arrays
+            k0[space] += n
+        elif op == 1:
+            k = int(rng.integers(0, max(k0.values()) + 2))
+            want = [next(((a[0][k - s], a[1][k - s], a[2][k - s]) for s, a in stored[sp].items()
+                          if s <= k < s + len(a[0])), None) for sp in ('joint', 'task')]
+            got = b.get(k, need_task=False)
+            if want[0] is None:
+                assert got is None
+            else:
+                np.testing.assert_array_equal([got.q, got.qd, got.qdd], want[0])
+                if want[1] is None:
+                    assert got.x is None
+                else:
+                    np.testing.assert_array_equal([got.x, got.xd, got.xdd], want[1])
+        else:
+            k = int(rng.integers(0, max(k0.values()) + 2))
+            b.release_before(k)
+            for sp in stored:
+                stored[sp] = {s: a for s, a in stored[sp].items() if s + len(a[0]) > k}
+        assert len(b) == sum(len(c) for c in stored.values())

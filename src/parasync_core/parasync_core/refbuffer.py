@@ -13,16 +13,26 @@ class ReferenceBuffer:
 
     def __init__(self) -> None:
         self._chunks: dict[str, dict[int, tuple[np.ndarray, ...]]] = {'joint': {}, 'task': {}}
+        self._current: dict[str, tuple[int, int, tuple[np.ndarray, ...]]] = {}   # space → (k0, end, arrays)
+        self._first_end = np.inf        # earliest end tick of any stored chunk: nothing to release before it
 
     def add(self, space: str, first_tick: int, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
         """Store a chunk (arrays of shape (points, n)) starting at ``first_tick``."""
-        self._chunks[space][first_tick] = (np.asarray(pos), np.asarray(vel), np.asarray(acc))
+        arrays = (np.asarray(pos), np.asarray(vel), np.asarray(acc))
+        self._chunks[space][first_tick] = arrays
+        self._current.pop(space, None)
+        self._first_end = min(self._first_end, first_tick + len(arrays[0]))
 
     def _find(self, space: str, k: int) -> tuple[np.ndarray, ...] | None:
-        for k0, arrays in self._chunks[space].items():
-            if k0 <= k < k0 + len(arrays[0]):
-                return tuple(a[k - k0] for a in arrays)
-        return None
+        hit = self._current.get(space)   # consecutive ticks hit the same chunk: look there first
+        if hit is None or not hit[0] <= k < hit[1]:
+            hit = next(((k0, k0 + len(a[0]), a) for k0, a in self._chunks[space].items()
+                        if k0 <= k < k0 + len(a[0])), None)
+            if hit is None:
+                return None
+            self._current[space] = hit
+        k0, _, (pos, vel, acc) = hit
+        return pos[k - k0], vel[k - k0], acc[k - k0]
 
     def get(self, k: int, need_task: bool = True) -> Reference | None:
         """The reference for tick ``k``, or None if (part of) it has not arrived yet."""
@@ -34,9 +44,15 @@ class ReferenceBuffer:
 
     def release_before(self, k: int) -> None:
         """Forget chunks that end before tick ``k`` (they have been used)."""
-        for chunks in self._chunks.values():
+        if k < self._first_end:
+            return
+        for space, chunks in self._chunks.items():
             for k0 in [k0 for k0, a in chunks.items() if k0 + len(a[0]) <= k]:
                 del chunks[k0]
+            if space in self._current and self._current[space][1] <= k:
+                del self._current[space]
+        self._first_end = min((k0 + len(a[0]) for c in self._chunks.values() for k0, a in c.items()),
+                              default=np.inf)
 
     def __len__(self) -> int:
         return sum(len(c) for c in self._chunks.values())
