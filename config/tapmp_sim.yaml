@@ -18,6 +18,10 @@
     graph:                        # node graph only (ignored by the in-process runner)
       recorder: true              # a recorder is part of the graph: publishers wait for it too
       timeout: 30.0               # s of wall time without progress before a node gives up
+      deployment: composed        # plant + controller in one process, one loop (cabinet_node) | separate
+      cpu_affinity: split         # the lock-step pair on one core, trajectory + recorder on the others | none
+      wait: waitset               # block in one rcl wait set, take straight from it (no core burnt) | executor
+      clock_every: 100            # /clock every 100 ticks (10 ms): the nodes' ROS time; lock-step never reads it
 
 plant:
   ros__parameters:
@@ -40,6 +44,7 @@ plant:
     command_delay: 1              # servo periods of computation delay (command k applied from t_(k+1))
     start: on_trajectory          # on_trajectory | at_rest
     seed: 1
+    engine: numba                 # per-tick transition compiled (equal to plant.transition bit for bit, tested)
     safety:                       # the cabinet's supervision (README "Cabinet safety"); none trips in a healthy run
       following_warning: [5.0e-5, 5.0e-5, 5.0e-5]   # m, warning level of |q_d − q| (PMAC Ixx12)
       following_fatal: [5.0e-4, 5.0e-4, 5.0e-4]     # m, fatal level: amplifiers off (PMAC Ixx11)
@@ -56,6 +61,7 @@ plant:
 controller:
   ros__parameters:
     law: sc_dc                    # apd_dc | sc_dc (pd | spd | spd_tde | sc_tde: see issue 4)
+    engine: numba                 # per-tick law compiled (equal to Controller.step bit for bit, tested)
     model: {mp: 1.835, m1: 4.776, m2: 1.946, m3: 4.775, Iy: 7.768e-3, L1: 0.09, g: 9.8}  # identified (000 Sec. 3)
     model_form: eq13              # the controller computes M(x), C(x, ẋ) with eq 13 as printed
     command_limit: [300.0, 300.0, 300.0]

@@ -3,6 +3,8 @@
 # holds (an atomic mkdir under /tmp), so parallel experiments cannot cross-talk. Released on exit by the caller.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 unset ROS_STATIC_PEERS
+# Fast DDS writer defaults (a 50 ms heartbeat: see the file); a caller's own profile file wins
+export FASTRTPS_DEFAULT_PROFILES_FILE=${FASTRTPS_DEFAULT_PROFILES_FILE:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/config/fastdds.xml}
 parasync_claim_domain() {
   local id
   if [ -n "${PARASYNC_DOMAIN_ID:-}" ]; then export ROS_DOMAIN_ID=$PARASYNC_DOMAIN_ID; return; fi

@@ -13,6 +13,8 @@ CONFIG = ROOT / 'config'
 # The network rule: DDS discovery never leaves localhost, and parallel runs do not share a domain.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 50))
+# the Fast DDS writer defaults every script uses (scripts/ros_env.sh, config/fastdds.xml)
+os.environ.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(CONFIG / 'fastdds.xml'))
 
 
 @pytest.fixture

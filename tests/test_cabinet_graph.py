@@ -44,7 +44,7 @@ def test_estop_and_reenable_through_the_plant_services(tmp_path, monkeypatch):
     monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
     bag = tmp_path / 'estop.mcap'
     faults = gr.CONFIG / 'tapmp_faults.yaml'
-    p = gr.start(bag, gr.configs('sc_dc', faults, gr.short_config(tmp_path, 1.5, **{'graph.progress_every': 0.2})),
+    p = gr.start(bag, gr.configs('sc_dc', faults, gr.short_config(tmp_path, 6.0, **{'graph.progress_every': 0.2})),
                  '--no-analysis')
     try:
         gr.wait_for_progress(tmp_path / 'estop.logs' / 'plant.log')

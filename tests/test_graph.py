@@ -52,7 +52,7 @@ def test_recorded_counts_equal_the_published_counts(graph_run):
                 published[topic] = published.get(topic, 0) + n
     assert {t: counts[t] for t in published} == published
     assert counts[topics.JOINT_STATES] == 1501 and counts[topics.JOINT_COMMANDS] == 1500
-    assert counts[topics.CLOCK] == 151                      # every graph.clock_every = 10 ticks, plus tick N
+    assert counts[topics.CLOCK] == 1500 // 100 + 1          # every graph.clock_every = 100 ticks, plus tick N
     assert not bag_reader.inspect(bag).truncated
 
 

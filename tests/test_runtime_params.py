@@ -44,11 +44,11 @@ def call_trigger(domain: int, name: str):
 
 
 def tune_mid_run(tmp_path, monkeypatch, domain: int, read_only: dict, *overlays) -> tuple:
-    """A 1.5 s SC–DC graph run in which a bad gain, a read-only key and then a good gain are set; returns the bag,
+    """A 6 s SC–DC graph run (long enough, at ≈ 6,000 ticks/s, for a service client to discover it) in which a bad gain, a read-only key and then a good gain are set; returns the bag,
     the configuration files and the tick the good change took effect."""
     monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
     bag = tmp_path / 'tuned.mcap'
-    cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 1.5, **{'graph.progress_every': 0.2}), *overlays)
+    cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 6.0, **{'graph.progress_every': 0.2}), *overlays)
     p = gr.start(bag, cfgs, '--no-analysis')
     try:
         gr.wait_for_progress(tmp_path / 'tuned.logs' / 'plant.log')

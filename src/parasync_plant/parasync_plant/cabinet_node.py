@@ -21,7 +21,9 @@ NAME = 'cabinet'
 
 def build() -> tuple[PlantNode, ControllerNode]:
     plant, controller = PlantNode(), ControllerNode()
-    graph.compose([plant, controller], plant.g.wait)
+    # one pass of the loop takes in this order: the controller answers the plant's tick k, then the plant
+    # finds the answer in the same pass (plant first would need a second pass every tick)
+    graph.compose([controller, plant], plant.g.wait)
     return plant, controller
 
 
