@@ -1,10 +1,11 @@
 """ParaSync benchmark: every speed figure of issue 7 with its ratio to a baseline measured in the same run.
 
-    scripts/bench [--ticks 5000] [--skip graph,recorder,analysis,core]
+    scripts/bench [--ticks N] [--skip graph,variants,core,recorder,analysis]
 
 1. baseline   a bare lock-step ping-pong between two rclpy processes (`rclpy.spin_once`, JointState, RELIABLE)
-2. graph      the default TAPMP experiment through the node graph at 10 kHz servo, recorder on; ticks/s,
-              real-time factor, ratio to the baseline, and whether the bag holds every published message
+2. graph      the default TAPMP experiment (SC–DC, 2.5 s = 25,000 ticks at 10 kHz, recorder on) through the node
+              graph as configured (composed cabinet, pinned), then separate processes and unpinned: ticks/s,
+              real-time factor, ratio to the baseline, CPU cores used, whether the bag holds every message
 3. core       in-process µs/tick and real-time factor (`parasync-bench`)
 4. recorder   messages/s the recorder takes from an unpaced publisher, nothing dropped
 5. analysis   seconds to analyse a bag of ≈ 1,000,000 messages
@@ -76,16 +77,32 @@ def baseline(n: int) -> float:
     return float(ping.stdout.strip())
 
 
-def graph(ticks: int, tmp: Path) -> dict:
-    """The default experiment (SC–DC) through the graph, recorder on."""
+#: graph variants measured: name → /** graph.* overrides (the first is the default experiment as configured)
+VARIANTS = {
+    'composed': {},
+    'separate': {'deployment': 'separate'},
+    'composed-unpinned': {'cpu_affinity': 'none'},
+}
+
+
+def graph(ticks: int | None, tmp: Path, name: str, overrides: dict) -> dict:
+    """The default experiment (SC–DC, recorder on) through the graph with ``overrides`` of graph.*; ticks/s of
+    the plant's loop, CPU cores the graph's processes used over the run, and whether the bag is complete."""
+    import resource
     from parasync_record import bag_reader
-    short = tmp / 'bench.yaml'
-    short.write_text(f'/**:\n  ros__parameters:\n    duration: {ticks * 1e-4!r}\n')
-    bag = tmp / 'graph.mcap'
+    lines = ['/**:', '  ros__parameters:'] + ([f'    duration: {ticks * 1e-4!r}'] if ticks else [])
+    lines += ['    graph:'] + [f'      {k}: {v}' for k, v in overrides.items()] if overrides else []
+    over = tmp / f'{name}.yaml'
+    over.write_text('\n'.join(lines) + '\n' if len(lines) > 2 else '{}\n')
+    bag = tmp / f'{name}.mcap'
+    before, t0 = resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
     out = subprocess.run(['bash', str(ROOT / 'scripts' / 'run_experiment.sh'), '--no-analysis', '--bag', str(bag),
                           str(ROOT / 'config' / 'tapmp_sim.yaml'), str(ROOT / 'config' / 'laws' / 'sc_dc.yaml'),
-                          str(short)], capture_output=True, text=True, timeout=3600)
-    m = re.search(r'run complete: (\d+) ticks in ([\d.]+) s', (tmp / 'graph.logs' / 'plant.log').read_text())
+                          str(over)], capture_output=True, text=True, timeout=3600)
+    wall, after = time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_CHILDREN)
+    m = re.search(r'run complete: (\d+) ticks in ([\d.]+) s', (tmp / f'{name}.logs' / 'plant.log').read_text())
+    if out.returncode or not m:
+        raise RuntimeError(f'graph run {name} failed ({out.returncode}):\n{out.stdout[-2000:]}{out.stderr[-2000:]}')
     published: dict[str, int] = {}
     for _, _, _, msg in bag_reader.read_messages(bag, topics=['/parasync/events']):
         ev = json.loads(msg.data)
@@ -93,8 +110,9 @@ def graph(ticks: int, tmp: Path) -> dict:
             for t, c in ev['counts'].items():
                 published[t] = published.get(t, 0) + c
     counts = bag_reader.topic_counts(bag)
-    return {'rc': out.returncode, 'ticks_per_s': int(m.group(1)) / float(m.group(2)),
-            'complete': all(counts.get(t) == c for t, c in published.items())}
+    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    return {'ticks': int(m.group(1)), 'ticks_per_s': int(m.group(1)) / float(m.group(2)), 'wall': wall,
+            'cores': cpu / wall, 'complete': bool(published) and all(counts.get(t) == c for t, c in published.items())}
 
 
 def core(seconds: float) -> dict:
@@ -143,8 +161,10 @@ def analysis(ticks: int, tmp: Path) -> tuple[float, int]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    ap.add_argument('--ticks', type=int, default=5000, help='graph run length in 10 kHz ticks')
-    ap.add_argument('--skip', default='', help='comma-separated parts to skip')
+    ap.add_argument('--ticks', type=int, default=None,
+                    help='graph run length in 10 kHz ticks (default: the experiment\'s own 2.5 s, 25,000 ticks)')
+    ap.add_argument('--skip', default='', help='comma-separated parts to skip: graph, variants (the non-default '
+                                               'graph variants), core, recorder, analysis')
     a = ap.parse_args()
     skip = set(filter(None, a.skip.split(',')))
     with tempfile.TemporaryDirectory() as d:
@@ -152,10 +172,14 @@ def main() -> int:
         base = baseline(3000)
         print(f'baseline  spin_once ping-pong, 2 processes:      {base:8.0f} round trips/s')
         if 'graph' not in skip:
-            g = graph(a.ticks, tmp)
-            print(f'graph     lock-step TAPMP, recorder on:          {g["ticks_per_s"]:8.0f} ticks/s '
-                  f'(real-time factor {g["ticks_per_s"] / 1e4:.3f}, {g["ticks_per_s"] / base:.2f}× baseline, '
-                  f'bag {"complete" if g["complete"] else "INCOMPLETE"}, run exit {g["rc"]})')
+            for name, overrides in VARIANTS.items():
+                if name != 'composed' and 'variants' in skip:
+                    continue
+                g = graph(a.ticks, tmp, name, overrides)
+                print(f'graph     {name:18s} recorder on:        {g["ticks_per_s"]:8.0f} ticks/s '
+                      f'(real-time factor {g["ticks_per_s"] / 1e4:.3f}, {g["ticks_per_s"] / base:.2f}× baseline, '
+                      f'{g["ticks"]} ticks, bag {"complete" if g["complete"] else "INCOMPLETE"}, '
+                      f'{g["cores"]:.2f} cores over the {g["wall"]:.1f} s run incl. start-up)')
         if 'core' not in skip:
             for law, r in core(0.2).items():
                 (us, rtf), (fus, frtf), (agg, threads) = r['numpy'], r['numba'], r['batch']

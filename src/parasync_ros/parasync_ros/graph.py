@@ -73,11 +73,13 @@ class Loop:
             self.executor.add_node(node)   # a node belongs to one executor: this replaces any earlier one
         subs = [sub for node in nodes for sub in node.subs.values()]
         self.waitset = WaitSet.of(subs, nodes[0].context) if wait == 'waitset' else None
-        self.takers = [(sub.handle, getattr(sub.handle, 'take_message', None), sub.msg_type, sub.raw, sub.callback)
-                       for sub in subs]
-        if any(take is None for _, take, _, _, _ in self.takers):  # pragma: no cover - other rclpy versions
+        takers = [(sub.topic_name in topics.STREAMS, (sub.handle, getattr(sub.handle, 'take_message', None),
+                                                       sub.msg_type, sub.raw, sub.callback)) for sub in subs]
+        self.hot = [t for hot, t in takers if hot]      # the per-tick streams: every pass
+        self.cold = [t for hot, t in takers if not hot]  # events, references: when no stream had data, or 20×/s
+        if any(t[1] is None for _, t in takers):  # pragma: no cover - other rclpy versions
             self.waitset = None
-        self.executor_at = 0.0
+        self.executor_at = self.cold_at = 0.0
 
     def pump(self, timeout: float) -> None:
         """Process what has arrived; if nothing had, wait up to ``timeout`` s for a message first."""
@@ -93,14 +95,24 @@ class Loop:
             self.take()
 
     def take(self) -> int:
-        """Take every waiting message of every subscription and run its callback, without the executor (a
-        real-time loop cannot afford ``spin_once``: ≈ 80 µs and one callback per call). Handle-level
+        """Take every waiting message of the per-tick streams — and of the other subscriptions if the streams
+        had none or 50 ms have passed — and run the callbacks, without the executor (a real-time loop cannot
+        afford ``spin_once``: ≈ 80 µs and one callback per call; an empty take costs ≈ 2 µs). Handle-level
         ``take_message`` is internal rclpy API (see ``__init__`` for the fallback). Returns how many."""
         if self.waitset is None:
             self.executor.spin_once(timeout_sec=0)
             return 0
+        n = self._take(self.hot)
+        now = time.monotonic()
+        if not n or now - self.cold_at > EXECUTOR_EVERY:
+            self.cold_at = now
+            n += self._take(self.cold)
+        return n
+
+    @staticmethod
+    def _take(takers: list) -> int:
         n = 0
-        for handle, take, msg_type, raw, callback in self.takers:
+        for handle, take, msg_type, raw, callback in takers:
             with handle:
                 while (got := take(msg_type, raw)) is not None:
                     callback(got[0])   # the counted callback of GraphNode.subscribe
