@@ -27,6 +27,7 @@ internal handle API is missing.
 """
 from __future__ import annotations
 
+import faulthandler
 import importlib
 import json
 import signal
@@ -400,8 +401,10 @@ def main(args: list[str] | None = None) -> int:
         if recorder is not None:
             if not recorder.bag.closed:
                 recorder.close()
+            faulthandler.dump_traceback_later(20.0, exit=True)   # a DDS teardown hang: see parasync_ros.graph.main
             recorder.destroy_node()
         rclpy.try_shutdown()
+        faulthandler.cancel_dump_traceback_later()
     return code
 
 

@@ -8,6 +8,7 @@ announces ``{"event": "ready"}`` on /parasync/events (transient local). The plan
 """
 from __future__ import annotations
 
+import faulthandler
 import json
 import sys
 import time
@@ -28,6 +29,7 @@ from .qos import profile
 
 
 DEPLOYMENTS = ('composed', 'separate')
+TEARDOWN_TIMEOUT = 20.0   # s of wall time destroy_node + shutdown may take before the process is ended
 EXECUTOR_EVERY = 0.05   # s of wall time between executor passes when waiting with the wait set
 
 
@@ -316,7 +318,12 @@ def main(node_name: str, build: Callable[[], GraphNode | tuple[GraphNode, ...]],
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 130
     finally:
+        # Fast DDS can busy-wait forever in DomainParticipant::set_listener while tearing a participant down
+        # (eProsima/Fast-DDS#6513; seen once here, a trajectory node at 90 % CPU for minutes). It holds the GIL,
+        # so only faulthandler's C watchdog can end it: stack to stderr, exit status 1, the run script names it.
+        faulthandler.dump_traceback_later(TEARDOWN_TIMEOUT, exit=True)
         for node in (built if isinstance(built, tuple) else () if built is None else (built,)):
             node.destroy_node()
         rclpy.try_shutdown()
+        faulthandler.cancel_dump_traceback_later()
     raise SystemExit(code)
