@@ -19,13 +19,16 @@ ticks, the same events — in the in-process runner and under the node graph.
 """
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass, field
+from operator import gt, le, sub
 
 import numpy as np
 
 from .plant import Drive
 
+FLOAT64 = np.dtype(np.float64)
 FAULT_KINDS = ('encoder_stuck', 'encoder_dropout', 'noise_burst', 'efficiency', 'load_step', 'command_delay')
 
 
@@ -71,8 +74,46 @@ def dac(command: np.ndarray, bits: int, full_scale: float) -> np.ndarray:
     return np.clip(np.round(u / lsb), -2 ** (bits - 1), 2 ** (bits - 1) - 1) * lsb
 
 
+def all_finite(command: np.ndarray | list) -> bool:
+    """``np.all(np.isfinite(command))``; a float vector is checked element by element (no temporary arrays)."""
+    if isinstance(command, np.ndarray) and command.ndim == 1 and command.dtype.kind == 'f':
+        return all(map(math.isfinite, command.tolist()))
+    return bool(np.all(np.isfinite(command)))
+
+
+def float_vector(a: np.ndarray | list, n: int) -> list[float] | None:
+    """The n values of a (native) float64 vector as Python floats, whose arithmetic and comparisons are the
+    same IEEE double operations with less overhead; None for any other dtype or shape."""
+    a = np.asarray(a)
+    if a.dtype is not FLOAT64 or a.ndim != 1:
+        return None
+    values = a.tolist()
+    return values if len(values) == n else None
+
+
+def per_motor_limits(p: SafetyParams, n: int) -> tuple[list[float], ...] | None:
+    """(fatal, warning, soft_min, soft_max) of the motors as floats for the scalar checks; None unless every
+    limit has one value per motor."""
+    limits = [np.asarray(v, dtype=float) for v in (p.following_fatal, p.following_warning, p.soft_min, p.soft_max)]
+    if any(v.shape != (n,) for v in limits):
+        return None
+    return tuple(v.tolist() for v in limits)
+
+
+def saturation_only(p: SafetyParams) -> float | None:
+    """full_scale of a DAC that only saturates (no quantization, 0 < full_scale < inf), else None."""
+    fs = float(p.dac_full_scale)
+    return fs if p.dac_bits == 0 and 0.0 < fs < math.inf else None
+
+
 class Cabinet:
-    """Safety supervision and fault injection of one plant; see the module docstring."""
+    """Safety supervision and fault injection of one plant; see the module docstring.
+
+    The plant node runs ``read`` and ``drive`` every servo tick (its Python bounds the lock-step graph's
+    ticks/s), so a quiet tick is cheap: without configured faults there is no fault bookkeeping, a tick on which
+    no check fires compares the limits on Python floats, and a saturation-only DAC clips on Python floats. The
+    same IEEE operations, so bit for bit the results of the array code, which handles every other tick.
+    """
 
     def __init__(self, params: SafetyParams, n: int, servo_period: float, encoder_lsb: float = 0.0):
         self.p = params
@@ -91,6 +132,9 @@ class Cabinet:
         self.warning = np.zeros(n, dtype=bool)
         self.max_following = np.zeros(n)
         self.announced: set[str] = set()
+        self.limits = per_motor_limits(params, n)
+        self.has_dac = bool(params.dac_bits or np.isfinite(params.dac_full_scale))
+        self.saturation = saturation_only(params)
 
     # -- helpers ------------------------------------------------------------------------------------------
     def tick_of(self, t: float) -> int:
@@ -157,6 +201,14 @@ class Cabinet:
     def read(self, k: int, q: np.ndarray, q_ref: np.ndarray | None, rng: np.random.Generator) -> np.ndarray:
         """What the encoders report at tick k, after faults; checks following error and soft limits."""
         q = np.array(q, dtype=float)
+        if self.p.faults:
+            self.encoder_faults(k, q, rng)
+        self.last_reading = q
+        self.check_limits(k, q, q_ref)
+        return q
+
+    def encoder_faults(self, k: int, q: np.ndarray, rng: np.random.Generator) -> None:
+        """Apply the encoder faults active at tick k to the reading q (in place)."""
         for f in self.active(k):
             m = self.mask(f)
             if f.kind == 'noise_burst':
@@ -167,11 +219,40 @@ class Cabinet:
                 q[m] = self.last_reading[m]
                 if f.kind == 'encoder_dropout':
                     self.disable(k, 'encoder_dropout', motors=[int(i) + 1 for i in np.flatnonzero(m)])
-        self.last_reading = q
-        self.check_limits(k, q, q_ref)
-        return q
 
     def check_limits(self, k: int, q: np.ndarray, q_ref: np.ndarray | None) -> None:
+        """Following error |q_ref − q| against the warning and fatal levels (and its running maximum), the
+        reading q against the soft limits; a fatal error or a violation disables the amplifiers."""
+        if not self.within_limits(q, q_ref):
+            self.report_limits(k, q, q_ref)
+
+    def within_limits(self, q: np.ndarray, q_ref: np.ndarray | None) -> bool:
+        """The healthy tick in scalar arithmetic: True (and the running maximum updated) when no check of
+        :meth:`report_limits` can fire; False, changing nothing, otherwise: a check fires, a value is NaN, or
+        q, q_ref are not float64 vectors of n values (the array code then decides, as it always did)."""
+        qs = float_vector(q, self.n)
+        if self.limits is None or qs is None:
+            return False
+        fatal, warning, lo, hi = self.limits
+        if not (all(map(le, lo, qs)) and all(map(le, qs, hi))):
+            return False
+        if q_ref is None:
+            return True
+        rs = float_vector(q_ref, self.n)
+        if rs is None:
+            return False
+        fe = list(map(abs, map(sub, rs, qs)))                  # |q_ref − q|, as np.abs(q_ref − q)
+        if not all(map(le, fe, fatal)):
+            return False
+        if not all(map(le, fe, warning)) and not all(e <= w or warned for e, w, warned
+                                                     in zip(fe, warning, self.warning.tolist())):
+            return False
+        if not all(map(gt, self.max_following.tolist(), fe)):  # a new maximum
+            self.max_following = np.maximum(self.max_following, fe)
+        return True
+
+    def report_limits(self, k: int, q: np.ndarray, q_ref: np.ndarray | None) -> None:
+        """:meth:`check_limits` in array arithmetic, with its events (the ticks a check fires)."""
         if q_ref is not None:
             fe = np.abs(np.asarray(q_ref) - q)
             self.max_following = np.maximum(self.max_following, fe)
@@ -195,7 +276,7 @@ class Cabinet:
                 self.event(k, 'command_missing')
             if self.p.watchdog_ticks and self.missing >= self.p.watchdog_ticks:
                 self.disable(k, 'watchdog', missing_ticks=self.missing)
-        elif not np.all(np.isfinite(command)):
+        elif not all_finite(command):
             self.event(k, 'command_rejected', reason='not finite', command=[repr(float(c)) for c in command])
             self.disable(k, 'invalid_command')
         else:
@@ -204,18 +285,46 @@ class Cabinet:
             self.missing = 0
             self.last_command = np.asarray(command, dtype=float)
         u = self.last_command
-        faults = self.active(k)
+        faults = self.active(k) if self.p.faults else []
+        if faults or self.delayed:
+            u = self.delay(u, faults)
+        if self.has_dac:
+            u = self.dac_output(u)
+        if not self.enabled:
+            brake = np.asarray(self.p.brake_damping) if self.p.disabled == 'brake' else None
+            return np.zeros(self.n), Drive(enabled=False, brake_damping=brake)
+        return u, (self.fault_drive(faults) if faults else None)
+
+    def delay(self, u: np.ndarray, faults: list[Fault]) -> np.ndarray:
+        """The command through the injected extra delay (zeros until the delay line has filled)."""
         extra = int(max((f.value for f in faults if f.kind == 'command_delay'), default=0))
         if extra or self.delayed:
             self.delayed.append(u)
             while len(self.delayed) > extra + 1:
                 self.delayed.popleft()
             u = self.delayed[0] if len(self.delayed) > extra else np.zeros(self.n)
-        if self.p.dac_bits or np.isfinite(self.p.dac_full_scale):
-            u = dac(u, self.p.dac_bits, self.p.dac_full_scale)
-        if not self.enabled:
-            brake = np.asarray(self.p.brake_damping) if self.p.disabled == 'brake' else None
-            return np.zeros(self.n), Drive(enabled=False, brake_damping=brake)
+        return u
+
+    def dac_output(self, u: np.ndarray) -> np.ndarray:
+        """:func:`dac` of the command; a saturation-only DAC in scalar arithmetic (the same values: clipping
+        a non-NaN value to ±full_scale with full_scale > 0 has one exact result)."""
+        fs = self.saturation
+        if fs is None or u.ndim != 1:
+            return dac(u, self.p.dac_bits, self.p.dac_full_scale)
+        out = []
+        for x in u.tolist():
+            if -fs < x < fs:
+                out.append(x)
+            elif x >= fs:
+                out.append(fs)
+            elif x <= -fs:
+                out.append(-fs)
+            else:                                   # NaN
+                return dac(u, self.p.dac_bits, self.p.dac_full_scale)
+        return np.array(out)
+
+    def fault_drive(self, faults: list[Fault]) -> Drive | None:
+        """Efficiency loss and load steps of the active faults; None if they change nothing."""
         eff, load = np.ones(self.n), np.zeros(self.n)
         for f in faults:
             if f.kind == 'efficiency':
@@ -223,8 +332,8 @@ class Cabinet:
             elif f.kind == 'load_step':
                 load[self.mask(f)] += f.value
         if np.all(eff == 1.0) and not load.any():
-            return u, None
-        return u, Drive(efficiency=None if np.all(eff == 1.0) else eff, load=load if load.any() else None)
+            return None
+        return Drive(efficiency=None if np.all(eff == 1.0) else eff, load=load if load.any() else None)
 
     def status(self) -> dict:
         """Amplifier state and supervision counters (for diagnostics and the run's summary)."""

@@ -112,11 +112,11 @@ def measure(state: PlantState, rng: np.random.Generator, params: PlantParams) ->
     """Encoder reading of the three motors [m]: noise, then quantization to the grating LSB."""
     if params.platform == 'par4':
         return _par4().measure(state, rng, params)
-    q = kin.inverse(state.x, params.body.L1)
+    q = kin.inverse_pose(state.x, params.body.L1)
     if params.noise_std > 0.0:
         q = q + rng.normal(0.0, params.noise_std, q.shape)
     if params.encoder_lsb > 0.0:
-        q = params.encoder_lsb * np.round(q / params.encoder_lsb)
+        q = params.encoder_lsb * np.rint(q / params.encoder_lsb)   # = np.round of a float array, less overhead
     return q
 
 

@@ -10,6 +10,7 @@ import numpy as np
 
 SQRT3 = np.sqrt(3.0)
 S3 = SQRT3 / 3.0  # the √3/3 that appears throughout eq. 2 and 4
+_S3 = float(S3)
 
 
 def inverse(x: np.ndarray, L1: float) -> np.ndarray:
@@ -25,6 +26,17 @@ def inverse(x: np.ndarray, L1: float) -> np.ndarray:
     q1 = X + S3 * Z + L1 * (1.0 - c + S3 * s)
     q3 = X - S3 * Z - L1 * (1.0 - c - S3 * s)
     return np.stack([q1, X, q3], axis=-1)
+
+
+def inverse_pose(x: np.ndarray, L1: float) -> np.ndarray:
+    """:func:`inverse` of a single pose x = (X, Z, B), shape (3,) → (3,): the same operations in the same
+    order on Python floats (NumPy's cos and sin), so bit for bit the same q without the overhead of
+    broadcasting 0-d arrays (the plant's encoder reading, every servo tick)."""
+    X, Z, B = np.asarray(x, dtype=float).tolist()
+    c, s = float(np.cos(B)), float(np.sin(B))
+    q1 = X + _S3 * Z + L1 * (1.0 - c + _S3 * s)
+    q3 = X - _S3 * Z - L1 * (1.0 - c - _S3 * s)
+    return np.array((q1, X, q3))
 
 
 def forward(q: np.ndarray, L1: float) -> np.ndarray:
