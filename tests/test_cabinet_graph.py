@@ -9,7 +9,7 @@ from parasync_core import topics
 from parasync_record import analysis, bag_reader
 
 import graph_runs as gr
-from test_runtime_params import call_trigger
+from test_runtime_params import Operator, call_trigger
 
 
 def cabinet_events(bag):
@@ -44,15 +44,17 @@ def test_estop_and_reenable_through_the_plant_services(tmp_path, monkeypatch):
     monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
     bag = tmp_path / 'estop.mcap'
     faults = gr.CONFIG / 'tapmp_faults.yaml'
+    op = Operator(domain)
     p = gr.start(bag, gr.configs('sc_dc', faults, gr.short_config(tmp_path, 6.0, **{'graph.progress_every': 0.2})),
                  '--no-analysis')
     try:
         gr.wait_for_progress(tmp_path / 'estop.logs' / 'plant.log')
-        assert call_trigger(domain, '/plant/fault/glitch').success
-        assert call_trigger(domain, '/plant/estop').success
-        assert call_trigger(domain, '/plant/enable').success
+        assert call_trigger(op, '/plant/fault/glitch').success
+        assert call_trigger(op, '/plant/estop').success
+        assert call_trigger(op, '/plant/enable').success
     finally:
         out, _ = p.communicate(timeout=120)
+        op.close()
     assert p.returncode == 0, out
     glitch = [e for e in cabinet_events(bag) if e.get('fault') == 'glitch']
     assert [e['event'] for e in glitch] == ['fault_injected', 'fault_cleared']

@@ -134,11 +134,11 @@ def test_engine_parameter_is_validated(tmp_path):
     def ctrl(extra: str, *base):
         return controller_from(load_param_files([*base, _overlay(tmp_path, extra)])['controller'])
     sim, law = str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml')
-    assert ctrl('command_limit: [300.0, 300.0, 300.0]', sim, law).engine == 'numpy'
-    assert ctrl('engine: numba', sim, law).engine == 'numba'
+    assert ctrl('command_limit: [300.0, 300.0, 300.0]', sim, law).engine == 'numba'   # tapmp_sim.yaml's choice
+    assert ctrl('engine: numpy', sim, law).engine == 'numpy'
+    assert ctrl('command_limit: [9.0, 9.0, 9.0, 9.0]', par4 := str(CONFIG / 'par4_sim.yaml')).engine == 'numpy'
     with pytest.raises(ConfigError, match='numpy.*numba'):
         ctrl('engine: jax', sim, law)
-    par4 = str(CONFIG / 'par4_sim.yaml')
     with pytest.raises(ConfigError, match='par4'):
         ctrl('engine: numba', par4)
     assert ctrl('engine: numpy', par4).engine == 'numpy'

@@ -106,8 +106,9 @@ def test_engine_parameter_is_validated(tmp_path):
         f.write_text(f'plant:\n  ros__parameters:\n    {extra}\n')
         return plant_from(load_param_files([*base, f])['plant'])
     sim = str(CONFIG / 'tapmp_sim.yaml')
-    assert plant('seed: 1', sim).engine == 'numpy'
-    assert plant('engine: numba', sim).engine == 'numba'
+    assert plant('seed: 1', sim).engine == 'numba'              # tapmp_sim.yaml's choice
+    assert plant('engine: numpy', sim).engine == 'numpy'
+    assert plant('seed: 1', str(CONFIG / 'par4_sim.yaml')).engine == 'numpy'   # the loader's default
     with pytest.raises(ConfigError, match='numpy.*numba'):
         plant('engine: jax', sim)
     par4 = CONFIG / 'par4_sim.yaml'

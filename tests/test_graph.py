@@ -91,7 +91,8 @@ def test_analysis_of_the_bag_equals_core_metrics_of_the_same_arrays(graph_run):
 
 def test_ctrl_c_leaves_a_readable_closed_bag(tmp_path):
     bag = tmp_path / 'interrupted.mcap'
-    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 2.0, **{'graph.progress_every': 0.2})),
+    # 8 s simulated: at ≈ 7,000 ticks/s a shorter run could end before the Ctrl-C lands
+    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 8.0, **{'graph.progress_every': 0.2})),
                  '--no-analysis')
     gr.wait_for_progress(tmp_path / 'interrupted.logs' / 'plant.log')
     gr.ctrl_c(p)
@@ -99,9 +100,9 @@ def test_ctrl_c_leaves_a_readable_closed_bag(tmp_path):
     assert p.returncode == 130, out
     info = bag_reader.inspect(bag)
     assert not info.truncated
-    assert 0 < info.counts[topics.JOINT_STATES] < 20001
+    assert 0 < info.counts[topics.JOINT_STATES] < 80001
     ts = analysis.load_run(bag)
-    assert 0 < len(ts.t) < 20000
+    assert 0 < len(ts.t) < 80000
 
 
 def test_a_dead_controller_stops_the_run_and_is_named(tmp_path):

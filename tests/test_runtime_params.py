@@ -10,37 +10,47 @@ from parasync_record import analysis, bag_reader
 import graph_runs as gr
 
 
-def call_service(domain: int, srv_type, name: str, request):
-    """Call a service of a running graph from a separate rclpy context on the run's domain."""
-    import rclpy
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=domain)
-    try:
-        n = rclpy.create_node('test_operator', context=ctx)
-        cli = n.create_client(srv_type, name)
+class Operator:
+    """A service client of a running graph in an rclpy context of its own on the run's domain. Made before the
+    graph starts, so that its participant discovers the nodes while they start up: a fresh participant per
+    call needs seconds of discovery each time, and a fast run can end first."""
+
+    def __init__(self, domain: int) -> None:
+        import rclpy
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain)
+        self.node = rclpy.create_node('test_operator', context=self.ctx)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.ctx)
+        self.executor.add_node(self.node)
+        self.clients: dict = {}
+
+    def call(self, srv_type, name: str, request):
+        if name not in self.clients:
+            self.clients[name] = self.node.create_client(srv_type, name)
+        cli = self.clients[name]
         assert cli.wait_for_service(timeout_sec=20), name
-        ex = rclpy.executors.SingleThreadedExecutor(context=ctx)
-        ex.add_node(n)
         for _ in range(4):  # a fresh client's first response can be lost while discovery completes: ask again
             fut = cli.call_async(request)
-            ex.spin_until_future_complete(fut, timeout_sec=5)
+            self.executor.spin_until_future_complete(fut, timeout_sec=5)
             if fut.result() is not None:
                 return fut.result()
         raise TimeoutError(f'no response from {name}')
-    finally:
-        rclpy.try_shutdown(context=ctx)
+
+    def close(self) -> None:
+        import rclpy
+        rclpy.try_shutdown(context=self.ctx)
 
 
-def set_params(domain: int, node: str, values: dict) -> list:
+def set_params(op: Operator, node: str, values: dict) -> list:
     from rcl_interfaces.srv import SetParameters
     from rclpy.parameter import Parameter
     req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
-    return call_service(domain, SetParameters, f'/{node}/set_parameters', req).results
+    return op.call(SetParameters, f'/{node}/set_parameters', req).results
 
 
-def call_trigger(domain: int, name: str):
+def call_trigger(op: Operator, name: str):
     from std_srvs.srv import Trigger
-    return call_service(domain, Trigger, name, Trigger.Request())
+    return op.call(Trigger, name, Trigger.Request())
 
 
 def tune_mid_run(tmp_path, monkeypatch, domain: int, read_only: dict, *overlays) -> tuple:
@@ -49,17 +59,19 @@ def tune_mid_run(tmp_path, monkeypatch, domain: int, read_only: dict, *overlays)
     monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
     bag = tmp_path / 'tuned.mcap'
     cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 6.0, **{'graph.progress_every': 0.2}), *overlays)
+    op = Operator(domain)
     p = gr.start(bag, cfgs, '--no-analysis')
     try:
         gr.wait_for_progress(tmp_path / 'tuned.logs' / 'plant.log')
-        bad = set_params(domain, 'controller', {'gains.sc_dc.D': [200.0, -1.0, 200.0]})
+        bad = set_params(op, 'controller', {'gains.sc_dc.D': [200.0, -1.0, 200.0]})
         assert not bad[0].successful and 'gains.sc_dc.D: every value must be > 0' in bad[0].reason
-        ro = set_params(domain, 'controller', read_only)
+        ro = set_params(op, 'controller', read_only)
         assert not ro[0].successful and 'read-only' in ro[0].reason
-        ok = set_params(domain, 'controller', {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]})
+        ok = set_params(op, 'controller', {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]})
         assert ok[0].successful, ok[0].reason
     finally:
         out, _ = p.communicate(timeout=120)
+        op.close()
     assert p.returncode == 0, out
     events = [json.loads(m.data) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])]
     changed = [e for e in events if e['event'] == 'parameters_changed']
