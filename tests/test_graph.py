@@ -119,8 +119,8 @@ def test_a_dead_controller_stops_the_run_and_is_named(tmp_path):
 
 def test_sigkill_of_the_recorder_leaves_a_partial_bag_the_analysis_marks_truncated(tmp_path):
     bag = tmp_path / 'killed.mcap'
-    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 3.0, **{'graph.progress_every': 0.2})),
-                 '--no-analysis')
+    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 8.0, **{'graph.progress_every': 0.2})),
+                 '--no-analysis')   # 8 s simulated: the kill lands mid-run at ≈ 7,000 ticks/s too
     gr.wait_for_progress(tmp_path / 'killed.logs' / 'plant.log', min_lines=4)
     subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', 'recorder_node'], check=True)
     out, _ = p.communicate(timeout=60)
@@ -128,7 +128,7 @@ def test_sigkill_of_the_recorder_leaves_a_partial_bag_the_analysis_marks_truncat
     info = bag_reader.inspect(bag)
     assert info.truncated
     ts = analysis.load_run(bag)
-    assert ts.meta['truncated'] and 0 < len(ts.t) < 30000
+    assert ts.meta['truncated'] and 0 < len(ts.t) < 80000
     assert ts.meta['truncated_at'] == ts.t[-1]
     assert any(f'usable data end at t = {ts.t[-1]:.4f} s' in w for w in ts.meta['warnings'])
     summary = analysis.analyse(bag)
