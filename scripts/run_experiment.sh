@@ -5,7 +5,8 @@
 #
 # Every node gets the same parameter files (later ones override earlier ones). Nodes are started with
 # `ros2 run <pkg> <exe> --ros-args --params-file …` where a ros2 CLI exists, else with the console scripts of
-# the project venv. The recorder starts first, the plant last (it waits for every peer's `ready`). When the
+# the project venv (graph.deployment: composed puts plant, controller and recorder in one cabinet_node process).
+# The recorder starts first, the plant last (it waits for every peer's `ready`). When the
 # plant finishes, the others stop by themselves; if any node dies, the rest are stopped, the partial bag is
 # kept, and the script exits non-zero naming the node (--keep-going: the others run on, to rehearse how the
 # cabinet reacts — watchdog, braking — and the script still exits non-zero). Ctrl-C stops every node cleanly.
@@ -69,12 +70,13 @@ start() { # start servo|other PKG EXE LOG [extra ros args...]
 declare -A pids
 logs="$rundir/$name.logs"; rm -rf "$logs"; mkdir -p "$logs"   # a reused bag path must not show old logs
 echo "[run] domain $ROS_DOMAIN_ID, $deployment deployment, CPUs ${pin_servo[*]:-any} | ${pin_other[*]:-any}, bag $bag"
-start other parasync_record recorder_node "$logs/recorder.log" --params-file "$rec_params"
-start other parasync_traj trajectory_node "$logs/trajectory.log"
-if [ "$deployment" = composed ]; then   # plant + controller in one process, one loop
-  start servo parasync_plant cabinet_node "$logs/cabinet.log"
-  ln -s cabinet.log "$logs/plant.log"; ln -s cabinet.log "$logs/controller.log"
+if [ "$deployment" = composed ]; then   # plant + controller + recorder in one process, one loop
+  start other parasync_traj trajectory_node "$logs/trajectory.log"
+  start servo parasync_plant cabinet_node "$logs/cabinet.log" --params-file "$rec_params"
+  for n in plant controller recorder; do ln -s cabinet.log "$logs/$n.log"; done
 else
+  start other parasync_record recorder_node "$logs/recorder.log" --params-file "$rec_params"
+  start other parasync_traj trajectory_node "$logs/trajectory.log"
   start servo parasync_control controller_node "$logs/controller.log"
   start servo parasync_plant plant_node "$logs/plant.log"
 fi

@@ -117,14 +117,15 @@ def test_a_dead_controller_stops_the_run_and_is_named(tmp_path):
     assert bag_reader.topic_counts(bag)[topics.JOINT_STATES] > 0   # the partial bag is kept and readable
 
 
-def test_sigkill_of_the_recorder_leaves_a_partial_bag_the_analysis_marks_truncated(tmp_path):
+@pytest.mark.parametrize('deployment, process', [('separate', 'recorder_node'), ('composed', 'cabinet_node')])
+def test_sigkill_of_the_recorder_leaves_a_partial_bag_the_analysis_marks_truncated(tmp_path, deployment, process):
     bag = tmp_path / 'killed.mcap'
-    p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 8.0, **{'graph.progress_every': 0.2})),
-                 '--no-analysis')   # 8 s simulated: the kill lands mid-run at ≈ 7,000 ticks/s too
+    over = gr.short_config(tmp_path, 8.0, **{'graph.progress_every': 0.2, 'graph.deployment': deployment})
+    p = gr.start(bag, gr.configs('sc_dc', over), '--no-analysis')   # 8 s simulated: the kill lands mid-run
     gr.wait_for_progress(tmp_path / 'killed.logs' / 'plant.log', min_lines=4)
-    subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', 'recorder_node'], check=True)
+    subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', process], check=True)
     out, _ = p.communicate(timeout=60)
-    assert p.returncode != 0 and 'recorder_node died' in out
+    assert p.returncode != 0 and f'{process} died' in out
     info = bag_reader.inspect(bag)
     assert info.truncated
     ts = analysis.load_run(bag)

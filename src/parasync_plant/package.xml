@@ -11,6 +11,7 @@
   <exec_depend>parasync_core</exec_depend>
   <exec_depend>parasync_ros</exec_depend>
   <exec_depend>parasync_control</exec_depend>
+  <exec_depend>parasync_record</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>

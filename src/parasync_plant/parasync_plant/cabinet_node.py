@@ -1,17 +1,19 @@
-"""The composed cabinet: the plant node and the controller node in one process, one thread, one loop.
+"""The composed cabinet: the plant, controller and recorder nodes in one process, one thread, one loop.
 
 A PMAC (or STM32) cabinet runs the servo law and drives the motors on one CPU; ``graph.deployment: composed``
-(the default) does the same with ParaSync's two nodes. They stay two ROS 2 nodes — names ``plant`` and
-``controller``, their own parameters, services, topics and QoS, every message on DDS and in the bag — but share
-one :class:`parasync_ros.graph.Loop`: the plant's /joint_states is taken by the controller, and its
-/joint_commands by the plant, in the same pass, with no process wake-up in between (README, "Speed"). The
-trajectory and recorder nodes run in their own processes as in the separate deployment.
+(the default) does the same with ParaSync's nodes. They stay ROS 2 nodes — ``plant``, ``controller``,
+``recorder``, their own parameters, services, topics and QoS, every message on DDS — but share one
+:class:`parasync_ros.graph.Loop`: the controller takes the plant's /joint_states, the plant the command and the
+recorder both in the same pass, with no process wake-up (README, "Speed"). The recorder is the recorder node of
+parasync_record in its composed form (it writes each message as it is taken); the trajectory node runs in a
+process of its own, as in the separate deployment.
 
-    ros2 run parasync_plant cabinet_node --ros-args --params-file config/tapmp_sim.yaml …
+    ros2 run parasync_plant cabinet_node --ros-args --params-file config/tapmp_sim.yaml … -p recorder output:=…
 """
 from __future__ import annotations
 
 from parasync_control.controller_node import ControllerNode
+from parasync_record.recorder_node import Recorder
 from parasync_ros import graph
 
 from .plant_node import PlantNode
@@ -19,21 +21,36 @@ from .plant_node import PlantNode
 NAME = 'cabinet'
 
 
-def build() -> tuple[PlantNode, ControllerNode]:
-    plant, controller = PlantNode(), ControllerNode()
+def build() -> tuple:
+    """(plant, controller) or, with ``graph.recorder``, (plant, controller, recorder), sharing one loop."""
+    plant = PlantNode()
+    controller = ControllerNode()
+    recorder = Recorder(composed=True) if plant.g.recorder else None
     # one pass of the loop takes in this order: the controller answers the plant's tick k, then the plant
-    # finds the answer in the same pass (plant first would need a second pass every tick)
-    graph.compose([controller, plant], plant.g.wait)
-    return plant, controller
+    # finds the answer in the same pass (plant first would need a second pass every tick), then the recorder
+    nodes = [controller, plant] + ([recorder] if recorder else [])
+    graph.compose(nodes, plant.g.wait)
+    return (plant, controller) + ((recorder,) if recorder else ())
 
 
-def run(nodes: tuple[PlantNode, ControllerNode]) -> None:
-    """The controller's start-up (matched, first reference, ``ready``), the plant's run, the controller's end."""
-    plant, controller = nodes
-    controller.start()
-    plant.run()
-    controller.spin_until(controller.done, 'the end of the run')
-    controller.end()
+def run(nodes: tuple) -> None:
+    """The controller's start-up (matched, first reference, ``ready``), the plant's run, the controller's end;
+    then the recorder closes the bag once it holds every message the nodes announced (also after an error or
+    Ctrl-C: then incomplete, and it says so)."""
+    plant, controller, *rec = nodes
+    try:
+        controller.start()
+        plant.run()
+        controller.spin_until(controller.done, 'the end of the run')
+        controller.end()
+        if rec:
+            plant.spin_until(rec[0].is_complete, 'every announced message in the bag', rec[0].timeout)
+            rec[0].completed = True
+            rec[0].request_stop('complete')
+    finally:
+        if rec:
+            rec[0].request_stop('cabinet stopped')
+            rec[0].close()
 
 
 def main() -> None:

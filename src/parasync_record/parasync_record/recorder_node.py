@@ -140,8 +140,12 @@ class _Takers:
 class Recorder(Node):
     """Subscribes to the graph's topics and writes them to a BagWriter; see the module docstring."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, composed: bool = False, **kwargs):
+        """``composed``: the recorder shares a process and its wait loop with other nodes (the composed cabinet,
+        ``parasync_ros.graph.Loop``): each message is written from its subscription's callback, ``housekeeping``
+        is called from that loop, and ``run`` is not used."""
         super().__init__(_NAME, **kwargs)
+        self.composed = composed
         self._declare()
         output = self.get_parameter('output').value
         if not output:
@@ -188,14 +192,16 @@ class Recorder(Node):
         subs = []
         for topic in self.topics:
             cls = message_class(tp.TYPES[topic])
-            sub = self.create_subscription(cls, topic, self._queue_cb(topic), self._reader_qos(topic), raw=True)
+            cb = self._write_cb(topic) if self.composed else self._queue_cb(topic)
+            sub = self.create_subscription(cls, topic, cb, self._reader_qos(topic), raw=True)
             subs.append((topic, sub, cls))
         self.subs = {topic: sub for topic, sub, _ in subs}
         self.matched: dict[str, int] = {}
         self._matched_at = 0.0
-        self.takers = _Takers(self, subs)
+        self.takers = None if self.composed else _Takers(self, subs)
         self.events_pub = self.create_publisher(String, tp.EVENTS, to_rclpy(tp.EVENTS_QOS))
-        self.get_logger().info(f'recording {len(self.topics)} topics to {self.output} ({self.takers.mode})')
+        mode = 'composed' if self.takers is None else self.takers.mode
+        self.get_logger().info(f'recording {len(self.topics)} topics to {self.output} ({mode})')
         self.publish_event({'event': 'recorder_ready', 'node': _NAME, 'output': self.output,
                             'topics': self.topics})
 
@@ -246,6 +252,21 @@ class Recorder(Node):
 
     def _queue_cb(self, topic: str) -> Callable[[bytes], None]:
         return lambda data: self._queued.append((topic, data))  # used only in executor fallback mode
+
+    def _write_cb(self, topic: str) -> Callable[[bytes], None]:
+        return lambda data: self.write(topic, data)              # composed: written as taken
+
+    def housekeeping(self) -> None:
+        """What ``run`` does besides writing, for a composed recorder (its loop calls this every 50 ms):
+        announce matched publishers, flush a chunk every ``flush_every`` s."""
+        now = time.monotonic()
+        if self.first_message is None and self.bag.message_count:
+            self.first_message = now
+        self.last_message = now
+        if self.flush_every and now - self._flushed_at >= self.flush_every:
+            self._flushed_at = now
+            self.bag.flush()
+        self.announce_matched()
 
     def announce_matched(self) -> bool:
         """Publish ``recorder_matched`` with the publishers each subscription has matched, if that changed.
@@ -352,7 +373,8 @@ class Recorder(Node):
         if self.bag.closed:
             return self._exit_code()
         try:
-            self.takers.drain(self.write, self._queued)
+            if self.takers is not None:
+                self.takers.drain(self.write, self._queued)
         except Exception as exc:  # noqa: BLE001 - never lose the bag over a late message
             self.get_logger().error(f'final drain failed: {exc}')
         if not self.completed and self.stop_on_complete and self.published and self.is_complete():
@@ -368,7 +390,8 @@ class Recorder(Node):
             'expect_nodes': json.dumps(self.expect_nodes),
             'topics': json.dumps(self.topics),
         })
-        self.takers.close()
+        if self.takers is not None:
+            self.takers.close()
         total = sum(counts.values())
         span = self.last_message - self.first_message if self.first_message is not None else 0.0
         rate = f', {total / span:.0f} msg/s over {span:.2f} s' if span > 0 else ''

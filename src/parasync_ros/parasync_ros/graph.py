@@ -68,7 +68,7 @@ class Loop:
     a lock-step tick then costs two intra-process deliveries instead of two cross-process round trips.
     """
 
-    def __init__(self, nodes: list['GraphNode'], wait: str) -> None:
+    def __init__(self, nodes: list, wait: str) -> None:
         self.nodes = nodes
         self.executor = SingleThreadedExecutor(context=nodes[0].context)
         for node in nodes:
@@ -82,6 +82,8 @@ class Loop:
         if any(t[1] is None for _, t in takers):  # pragma: no cover - other rclpy versions
             self.waitset = None
         self.executor_at = self.cold_at = 0.0
+        # nodes that are not GraphNodes may have periodic work besides their callbacks (the composed recorder)
+        self.housekeeping = [node.housekeeping for node in nodes if callable(getattr(node, 'housekeeping', None))]
 
     def pump(self, timeout: float) -> None:
         """Process what has arrived; if nothing had, wait up to ``timeout`` s for a message first."""
@@ -89,9 +91,11 @@ class Loop:
             self.executor.spin_once(timeout_sec=timeout)
             return
         now = time.monotonic()
-        if now - self.executor_at > EXECUTOR_EVERY:   # services, parameters, sim time
+        if now - self.executor_at > EXECUTOR_EVERY:   # services, parameters, sim time, housekeeping
             self.executor_at = now
             self.executor.spin_once(timeout_sec=0)
+            for work in self.housekeeping:
+                work()
         if not self.take():
             self.waitset.wait(timeout)
             self.take()
@@ -122,8 +126,9 @@ class Loop:
         return n
 
 
-def compose(nodes: list['GraphNode'], wait: str) -> Loop:
-    """Let ``nodes`` (built in this process) share one :class:`Loop`."""
+def compose(nodes: list, wait: str) -> Loop:
+    """Let ``nodes`` (built in this process; GraphNodes, or nodes with a ``subs`` dict of raw subscriptions and
+    optionally a ``housekeeping()`` method) share one :class:`Loop`."""
     loop = Loop(nodes, wait)
     for node in nodes:
         node.loop = loop
@@ -147,9 +152,9 @@ class GraphOptions:
                           for services; about ⅓ less Python per message) or 'executor' (rclpy's
                           SingleThreadedExecutor.spin_once for everything). Both block in the kernel while
                           nothing has arrived: no core is burnt waiting.
-    graph.deployment      how the run script starts the graph: 'composed' (default: the plant and the controller
-                          nodes in one process, ``cabinet_node``, sharing one loop — like the cabinet's CPU
-                          running servo law and drives; the trajectory and recorder nodes in their own) or
+    graph.deployment      how the run script starts the graph: 'composed' (default: the plant, the controller
+                          and the recorder nodes in one process, ``cabinet_node``, sharing one loop — like the
+                          cabinet's CPU running servo law and drives; the trajectory node in its own) or
                           'separate' (one process per node). Same nodes, topics and numbers (tests).
     graph.cpu_affinity    where the run script puts the processes: 'split' (default: the lock-step pair — the
                           cabinet, or plant and controller — on the first usable CPU, trajectory and recorder on
