@@ -124,14 +124,12 @@ def core(seconds: float) -> dict:
 
 
 def recorder(count: int, tmp: Path) -> float:
-    """Messages per second the recorder takes from an unpaced publisher (count ticks × 2 messages). Its stream
-    readers are reliable here: a best-effort reader (the graph's default) drops what an unpaced publisher sends
-    faster than it records — the lock-step graph's pace is what the graph line measures, with its counts."""
+    """Messages per second the recorder (its own process, reliable readers) takes from an unpaced publisher
+    (count ticks × 2 messages), and how many of them are in the bag."""
     e = env(180 + os.getpid() % 9)
     bag = tmp / 'rec.mcap'
     rec = subprocess.Popen([str(BIN / 'recorder_node'), '--ros-args', '-p', f'output:={bag}',
-                            '-p', 'expect_nodes:=[fake]', '-p', 'timeout:=20.0',
-                            '-p', 'stream_reliability:=reliable'], env=e,
+                            '-p', 'expect_nodes:=[fake]', '-p', 'timeout:=20.0'], env=e,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, '-m', 'parasync_record.fake_publisher', '--count', str(count)], env=e,
@@ -193,7 +191,7 @@ def main() -> int:
                       f'({agg / frtf:.2f}× one compiled run)')
         if 'recorder' not in skip:
             rate, n = recorder(50000, tmp)
-            print(f'recorder  unpaced publisher, reliable:           {rate:8.0f} messages/s ({n} of {2 * 50000} '
+            print(f'recorder  unpaced publisher, own process:        {rate:8.0f} messages/s ({n} of {2 * 50000} '
                   f'recorded, {rate / base:.2f}× baseline rate)')
         if 'analysis' not in skip:
             secs, n = analysis(333_000, tmp)

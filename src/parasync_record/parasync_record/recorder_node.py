@@ -4,7 +4,7 @@ Parameters: ``output`` (.mcap path, required; parent directories are created), `
 :data:`parasync_core.topics.TYPES`), ``stop_on_complete`` (true), ``expect_nodes`` (plant, controller,
 trajectory), ``timeout`` (30 s of wall time without any message → close and exit), ``chunk_size`` (bytes),
 ``queue_depth`` (10000: reader history per topic, whatever the topic's own depth), ``stream_reliability``
-(best_effort: how the per-tick streams are read, see the parameter's description), ``batch_ms`` (2 ms pause
+(reliable: how the per-tick streams are read, see the parameter's description), ``batch_ms`` (2 ms pause
 after each batch of takes, so it wakes a few hundred times per second instead of once per message).
 
 Log time = publish time = the simulated stamp in the message (clock / header.stamp, read from the CDR bytes
@@ -227,11 +227,11 @@ class Recorder(Node):
         self.declare_parameter('queue_depth', DEFAULT_QUEUE_DEPTH, d(
             'history depth of each subscription (at least the topic\'s own): unread messages the recorder can '
             'fall behind by before DDS drops the oldest', type=ParameterType.PARAMETER_INTEGER, read_only=True))
-        self.declare_parameter('stream_reliability', 'best_effort', d(
+        self.declare_parameter('stream_reliability', 'reliable', d(
             'QoS of the recorder\'s readers of the per-tick streams (/clock, /joint_states, /joint_commands): '
-            'best_effort (default: a reliable reader in another process costs the lock-step loop ≈ 30–50 µs per '
-            'publish, README "Speed"; over shared memory into a queue_depth-deep history nothing is lost in '
-            'practice, and the counts check says so for every bag) or reliable',
+            'reliable (default) or best_effort — a reliable reader in another process (separate deployment) '
+            'costs the lock-step loop ≈ 20–50 µs per publish, a best-effort one less but may drop what it cannot '
+            'keep up with (the counts check of every bag says so); README "Speed"',
             type=ParameterType.PARAMETER_STRING, read_only=True))
         self.declare_parameter('flush_every', 0.5, d(
             'seconds of wall time between forced chunk flushes: a killed recorder loses at most this much, '
