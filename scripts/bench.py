@@ -137,8 +137,9 @@ def recorder(count: int, tmp: Path) -> float:
     rec.wait(timeout=600)
     wall = time.perf_counter() - t0
     from parasync_record import bag_reader
-    n = sum(bag_reader.topic_counts(bag).values())
-    return n / wall, n
+    counts = bag_reader.topic_counts(bag)
+    streams = counts.get('/joint_states', 0) + counts.get('/clock', 0)
+    return sum(counts.values()) / wall, streams
 
 
 def analysis(ticks: int, tmp: Path) -> tuple[float, int]:
@@ -190,9 +191,9 @@ def main() -> int:
                 print(f'core      batch of 16 {law:7s} ({threads} threads):  {agg:8.1f} simulated s per wall s '
                       f'({agg / frtf:.2f}× one compiled run)')
         if 'recorder' not in skip:
-            rate, n = recorder(50000, tmp)
-            print(f'recorder  unpaced publisher, own process:        {rate:8.0f} messages/s ({n} of {2 * 50000} '
-                  f'recorded, {rate / base:.2f}× baseline rate)')
+            rate, streams = recorder(50000, tmp)
+            print(f'recorder  unpaced publisher, own process:        {rate:8.0f} messages/s ({streams} of {2 * 50000} '
+                  f'stream messages recorded, {rate / base:.2f}× baseline rate)')
         if 'analysis' not in skip:
             secs, n = analysis(333_000, tmp)
             print(f'analysis  bag of {n} messages:               {secs:8.2f} s ({n / secs:,.0f} messages/s)')
