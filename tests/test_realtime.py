@@ -16,11 +16,13 @@ RUNS = {
 }
 
 
-@pytest.mark.parametrize('platform', RUNS)
-def test_realtime_run_completes_with_its_servo_counts_in_the_report(tmp_path, platform):
+@pytest.mark.parametrize('platform, deployment', [('tapmp', 'separate'), ('tapmp', 'composed'),
+                                                   ('par4', 'separate')])
+def test_realtime_run_completes_with_its_servo_counts_in_the_report(tmp_path, platform, deployment):
     files, duration, ticks = RUNS[platform]
     bag = tmp_path / f'{platform}.mcap'
-    done = gr.run(bag, [*map(str, files), str(gr.short_config(tmp_path, duration))])
+    over = gr.short_config(tmp_path, duration, **{'graph.deployment': deployment})
+    done = gr.run(bag, [*map(str, files), str(over)])
     assert done.returncode == 0, done.stdout
     servo = analysis.load_run(bag).meta['servo']
     assert servo['ticks'] == ticks - 1                     # tick 0 waits for the controller, then the clock runs

@@ -160,7 +160,7 @@ class PlantNode(graph.GraphNode):
         """The newest command answering tick k − 1 or later; older ones arrived too late."""
         self.loop.take()
         if k % SERVICE_EVERY == 0:
-            self.loop.executor.spin_once(timeout_sec=0)  # services and events, a few times per second
+            self.loop.service()  # services, parameters, a composed recorder's flush, a few times per second
         fresh = None
         for j in sorted(self.command):
             u = self.command.pop(j)

@@ -91,14 +91,18 @@ class Loop:
             self.executor.spin_once(timeout_sec=timeout)
             return
         now = time.monotonic()
-        if now - self.executor_at > EXECUTOR_EVERY:   # services, parameters, sim time, housekeeping
+        if now - self.executor_at > EXECUTOR_EVERY:
             self.executor_at = now
-            self.executor.spin_once(timeout_sec=0)
-            for work in self.housekeeping:
-                work()
+            self.service()
         if not self.take():
             self.waitset.wait(timeout)
             self.take()
+
+    def service(self) -> None:
+        """What is not a per-tick message: services, parameters, sim time (one executor pass), housekeeping."""
+        self.executor.spin_once(timeout_sec=0)
+        for work in self.housekeeping:
+            work()
 
     def take(self) -> int:
         """Take every waiting message of the per-tick streams — and of the other subscriptions if the streams
