@@ -20,12 +20,13 @@ FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_r
 SEPARATE = {'graph.deployment': 'separate'}   # one process per node (default: plant + controller composed)
 
 
-@pytest.fixture(scope='module', params=[('apd_dc', 'composed'), ('sc_dc', 'composed'), ('sc_dc', 'separate')],
+@pytest.fixture(scope='module', params=[('apd_dc', 'composed', 'waitset'), ('sc_dc', 'composed', 'waitset'),
+                                        ('sc_dc', 'separate', 'waitset'), ('sc_dc', 'composed', 'executor')],
                 ids=lambda p: '-'.join(p))
 def graph_run(request, tmp_path_factory):
-    law, deployment = request.param
-    tmp = tmp_path_factory.mktemp(f'{law}-{deployment}')
-    cfgs = gr.configs(law, gr.short_config(tmp, 0.15, **{'graph.deployment': deployment}))
+    law, deployment, wait = request.param
+    tmp = tmp_path_factory.mktemp(f'{law}-{deployment}-{wait}')
+    cfgs = gr.configs(law, gr.short_config(tmp, 0.15, **{'graph.deployment': deployment, 'graph.wait': wait}))
     bag = tmp / f'{law}.mcap'
     done = gr.run(bag, cfgs)
     assert done.returncode == 0, done.stdout

@@ -63,9 +63,9 @@ class Loop:
     """How a process waits for and dispatches its messages: one executor over its nodes and, with ``graph.wait:
     waitset``, one wait set over all their subscriptions, whose messages are taken straight from the handles.
 
-    One node per process normally. The composed cabinet (``compose``: plant and controller in one process)
-    shares one loop: a message one node publishes is taken by the other in the same pass, with no wake-up —
-    a lock-step tick then costs two intra-process deliveries instead of two cross-process round trips.
+    One node per process normally. The composed cabinet (``compose``: plant, controller and recorder in one
+    process) shares one loop: a message one node publishes is taken by the others in the same pass, with no
+    wake-up — a lock-step tick then costs intra-process deliveries instead of cross-process round trips.
     """
 
     def __init__(self, nodes: list, wait: str) -> None:
@@ -87,13 +87,13 @@ class Loop:
 
     def pump(self, timeout: float) -> None:
         """Process what has arrived; if nothing had, wait up to ``timeout`` s for a message first."""
-        if self.waitset is None:
-            self.executor.spin_once(timeout_sec=timeout)
-            return
         now = time.monotonic()
         if now - self.executor_at > EXECUTOR_EVERY:
             self.executor_at = now
             self.service()
+        if self.waitset is None:
+            self.executor.spin_once(timeout_sec=timeout)
+            return
         if not self.take():
             self.waitset.wait(timeout)
             self.take()
@@ -125,7 +125,7 @@ class Loop:
         for handle, take, msg_type, raw, callback in takers:
             with handle:
                 while (got := take(msg_type, raw)) is not None:
-                    callback(got[0])   # the counted callback of GraphNode.subscribe
+                    callback(got[0])   # GraphNode.subscribe's counted callback, or a composed recorder's
                     n += 1
         return n
 
