@@ -85,18 +85,21 @@ class Loop:
         # nodes that are not GraphNodes may have periodic work besides their callbacks (the composed recorder)
         self.housekeeping = [node.housekeeping for node in nodes if callable(getattr(node, 'housekeeping', None))]
 
-    def pump(self, timeout: float) -> None:
-        """Process what has arrived; if nothing had, wait up to ``timeout`` s for a message first."""
+    def pump(self, timeout: float) -> int:
+        """Process what has arrived; if nothing had, wait up to ``timeout`` s for a message first. Returns how
+        many messages were taken (0 in the executor fallback, which does not count)."""
         now = time.monotonic()
         if now - self.executor_at > EXECUTOR_EVERY:
             self.executor_at = now
             self.service()
         if self.waitset is None:
             self.executor.spin_once(timeout_sec=timeout)
-            return
-        if not self.take():
+            return 0
+        n = self.take()
+        if not n:
             self.waitset.wait(timeout)
-            self.take()
+            n = self.take()
+        return n
 
     def service(self) -> None:
         """What is not a per-tick message: services, parameters, sim time (one executor pass), housekeeping."""
