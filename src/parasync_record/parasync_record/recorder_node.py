@@ -21,10 +21,9 @@ holds at least the announced counts, the recorder closes the bag and exits 0. SI
 cleanly (summary, footer, metadata) and exit 0; the timeout closes it too and exits 3 (run incomplete).
 The ``parasync`` metadata record holds the counts, the announced counts and whether the run completed.
 
-Loop: ``parasync_ros.graph.Loop``, as for every graph node — one rcl wait set built once, serialized takes
-straight from the subscription handles (no executor, no deserialization), each message written as it is taken;
-falls back to an executor if rclpy's internal handle API is missing. Composed into the cabinet process
-(``Recorder(composed=True)``), the recorder shares that process's loop instead of running its own.
+Loop: one rcl wait set built once, serialized takes straight from the subscription handles (no executor,
+no deserialization); see /work/shared/notes/rclpy-lockstep-facts.md. Falls back to an executor if rclpy's
+internal handle API is missing.
 """
 from __future__ import annotations
 
@@ -35,17 +34,17 @@ import signal
 import struct
 import sys
 import time
+from contextlib import ExitStack
 from typing import Any, Callable
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from parasync_core import topics as tp
-from parasync_ros.graph import Loop
 
 from .bag_writer import DEFAULT_CHUNK_SIZE, BagWriter
 from .cdr_stamp import STAMPED_TYPES, stamp_ns
@@ -55,7 +54,7 @@ EXIT_OK = 0
 EXIT_TIMEOUT = 3
 EXIT_ERROR = 1
 #: Longest a wait blocks, so signals and the timeout are seen promptly (the loop never waits when busy).
-WAIT_S = 0.1
+WAIT_NS = 100_000_000
 #: Reader history per topic (see Recorder._reader_qos): ≥ 3 s of the graph's ~3,000 messages/s per topic.
 DEFAULT_QUEUE_DEPTH = 10000
 #: How often the matched publishers are checked (see Recorder.announce_matched).
@@ -79,6 +78,63 @@ def cdr_string(data: bytes) -> str:
     """The first field of a CDR message as a string (std_msgs/String.data), little or big endian."""
     (n,) = struct.unpack_from('<I' if data[1] & 1 else '>I', data, 4)
     return bytes(data[8:8 + n]).rstrip(b'\0').decode('utf-8', errors='replace')
+
+
+class _Takers:
+    """Serialized takes for a set of subscriptions: a reusable rcl wait set and handle-level take_message
+    (internal rclpy API, hence this wrapper); else an executor whose callbacks queue the bytes."""
+
+    def __init__(self, node: Node, subs: list[tuple[str, Any, type]]):
+        self._node = node
+        self._subs = subs
+        self._stack = ExitStack()
+        try:
+            from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+
+            self._ws = _rclpy.WaitSet(len(subs), 0, 0, 0, 0, 0, node.context.handle)
+            for _, sub, _ in subs:
+                self._stack.enter_context(sub.handle)
+            self._stack.enter_context(node.context.handle)
+            self._handles = [(topic, sub.handle.take_message, cls) for topic, sub, cls in subs]
+            self.mode = 'waitset'
+        except (ImportError, AttributeError, TypeError):  # pragma: no cover - other rclpy versions
+            self._ws = None
+            self._executor = SingleThreadedExecutor(context=node.context)
+            self._executor.add_node(node)
+            self.mode = 'executor'
+
+    def wait(self, timeout_ns: int) -> None:
+        """Block until some subscription has data or ``timeout_ns`` passed."""
+        if self._ws is None:
+            self._executor.spin_once(timeout_sec=timeout_ns * 1e-9)
+            return
+        ws = self._ws
+        ws.clear_entities()
+        for _, sub, _ in self._subs:
+            ws.add_subscription(sub.handle)
+        ws.wait(timeout_ns)
+
+    def drain(self, sink: Callable[[str, bytes], None], queued: list[tuple[str, bytes]] | None = None) -> int:
+        """Take everything available from every subscription into ``sink(topic, data)``; returns how many."""
+        n = 0
+        if self._ws is None:
+            items = list(queued or [])
+            if queued:
+                queued.clear()
+            for topic, data in items:
+                sink(topic, data)
+            return len(items)
+        for topic, take, cls in self._handles:
+            while True:
+                got = take(cls, True)
+                if got is None:
+                    break
+                sink(topic, got[0])
+                n += 1
+        return n
+
+    def close(self) -> None:
+        self._stack.close()
 
 
 class Recorder(Node):
@@ -131,19 +187,20 @@ class Recorder(Node):
         self.last_message = time.monotonic()
         self.first_message: float | None = None
         self._stamped = {t: tp.TYPES[t] in STAMPED_TYPES for t in self.topics}
+        self._queued: list[tuple[str, bytes]] = []
 
         subs = []
         for topic in self.topics:
             cls = message_class(tp.TYPES[topic])
-            sub = self.create_subscription(cls, topic, self._write_cb(topic), self._reader_qos(topic), raw=True)
+            cb = self._write_cb(topic) if self.composed else self._queue_cb(topic)
+            sub = self.create_subscription(cls, topic, cb, self._reader_qos(topic), raw=True)
             subs.append((topic, sub, cls))
         self.subs = {topic: sub for topic, sub, _ in subs}
         self.matched: dict[str, int] = {}
         self._matched_at = 0.0
-        # standalone: a wait loop of its own (the same Loop the graph's nodes use); composed: the cabinet's
-        self.loop = None if self.composed else Loop([self], 'waitset')
+        self.takers = None if self.composed else _Takers(self, subs)
         self.events_pub = self.create_publisher(String, tp.EVENTS, to_rclpy(tp.EVENTS_QOS))
-        mode = 'composed' if self.composed else 'waitset' if self.loop.waitset else 'executor'
+        mode = 'composed' if self.takers is None else self.takers.mode
         self.get_logger().info(f'recording {len(self.topics)} topics to {self.output} ({mode})')
         self.publish_event({'event': 'recorder_ready', 'node': _NAME, 'output': self.output,
                             'topics': self.topics})
@@ -193,13 +250,19 @@ class Recorder(Node):
         rel = self.stream_reliability if topic in tp.STREAMS else q.reliability
         return to_rclpy(tp.Qos(max(q.depth, self.queue_depth), rel, q.durability))
 
+    def _queue_cb(self, topic: str) -> Callable[[bytes], None]:
+        return lambda data: self._queued.append((topic, data))  # used only in executor fallback mode
+
     def _write_cb(self, topic: str) -> Callable[[bytes], None]:
-        return lambda data: self.write(topic, data)              # written as taken
+        return lambda data: self.write(topic, data)              # composed: written as taken
 
     def housekeeping(self) -> None:
-        """Besides writing (the loop calls this every 50 ms): announce matched publishers, flush a chunk every
-        ``flush_every`` s."""
+        """What ``run`` does besides writing, for a composed recorder (its loop calls this every 50 ms):
+        announce matched publishers, flush a chunk every ``flush_every`` s."""
         now = time.monotonic()
+        if self.first_message is None and self.bag.message_count:
+            self.first_message = now
+        self.last_message = now
         if self.flush_every and now - self._flushed_at >= self.flush_every:
             self._flushed_at = now
             self.bag.flush()
@@ -269,13 +332,20 @@ class Recorder(Node):
             self.stop_reason = reason
 
     def run(self) -> int:
-        """Record until complete, signalled or timed out; closes the bag; returns the exit code (standalone)."""
+        """Record until complete, signalled or timed out; closes the bag; returns the exit code."""
+        takers, write = self.takers, self.write
         while not self.stop_reason:
             if _SIGNALLED:
                 self.request_stop(_SIGNALLED[0])
                 break
-            n = self.loop.pump(WAIT_S)      # takes what has arrived (writing it), else waits; housekeeping
+            n = takers.drain(write, self._queued)
             now = time.monotonic()
+            if self.flush_every and now - self._flushed_at >= self.flush_every:
+                self._flushed_at = now
+                self.bag.flush()
+            if now - self._matched_at >= MATCH_CHECK_S:
+                self._matched_at = now
+                self.announce_matched()
             if n:
                 if self.first_message is None:
                     self.first_message = now
@@ -295,6 +365,7 @@ class Recorder(Node):
             if not rclpy.ok(context=self.context):
                 self.request_stop('shutdown')
                 break
+            takers.wait(WAIT_NS)
         return self.close()
 
     def close(self) -> int:
@@ -302,8 +373,8 @@ class Recorder(Node):
         if self.bag.closed:
             return self._exit_code()
         try:
-            if self.loop is not None:
-                self.loop.take()
+            if self.takers is not None:
+                self.takers.drain(self.write, self._queued)
         except Exception as exc:  # noqa: BLE001 - never lose the bag over a late message
             self.get_logger().error(f'final drain failed: {exc}')
         if not self.completed and self.stop_on_complete and self.published and self.is_complete():
@@ -319,6 +390,8 @@ class Recorder(Node):
             'expect_nodes': json.dumps(self.expect_nodes),
             'topics': json.dumps(self.topics),
         })
+        if self.takers is not None:
+            self.takers.close()
         total = sum(counts.values())
         span = self.last_message - self.first_message if self.first_message is not None else 0.0
         rate = f', {total / span:.0f} msg/s over {span:.2f} s' if span > 0 else ''

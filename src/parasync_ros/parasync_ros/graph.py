@@ -85,21 +85,18 @@ class Loop:
         # nodes that are not GraphNodes may have periodic work besides their callbacks (the composed recorder)
         self.housekeeping = [node.housekeeping for node in nodes if callable(getattr(node, 'housekeeping', None))]
 
-    def pump(self, timeout: float) -> int:
-        """Process what has arrived; if nothing had, wait up to ``timeout`` s for a message first. Returns how
-        many messages were taken (0 in the executor fallback, which does not count)."""
+    def pump(self, timeout: float) -> None:
+        """Process what has arrived; if nothing had, wait up to ``timeout`` s for a message first."""
         now = time.monotonic()
         if now - self.executor_at > EXECUTOR_EVERY:
             self.executor_at = now
             self.service()
         if self.waitset is None:
             self.executor.spin_once(timeout_sec=timeout)
-            return 0
-        n = self.take()
-        if not n:
+            return
+        if not self.take():
             self.waitset.wait(timeout)
-            n = self.take()
-        return n
+            self.take()
 
     def service(self) -> None:
         """What is not a per-tick message: services, parameters, sim time (one executor pass), housekeeping."""
