@@ -528,6 +528,72 @@ def _rk4_period(x0, x1, x2, v0, v1, v2, f0, f1, f2, s, c, measured, P, pexact, c
     return x0, x1, x2, v0, v1, v2
 
 
+@njit(cache=True, inline='always')
+def _law(P, I, q0, q1, q2, qd0, qd1, qd2, qdd0, qdd1, qdd2, rq, rqd, rqdd, rxd, rxdd, i0, i1, i2, up0, up1, up2, dt,
+         L, io, hd, powfn):
+    """``Controller.step`` after the backward differences, shared by :func:`simulate` and
+    :func:`controller_step`: the reference rows of the tick, ∫c dt (``i*``) and the previous command (``up*``) in;
+    the clipped command and the new ∫c dt out."""
+    # e = q_d − q, ė = q̇_d − q̇ and the deviation c (eq. 15, 18, 21; errors.py)
+    e0 = rq[0] - q0
+    e1 = rq[1] - q1
+    e2 = rq[2] - q2
+    ed0 = rqd[0] - qd0
+    ed1 = rqd[1] - qd1
+    ed2 = rqd[2] - qd2
+    es0 = e0 - e1
+    es1 = e1 - e2
+    es2 = e2 - e0
+    c0 = es0 - es2
+    c1 = es1 - es0
+    c2 = es2 - es1
+    shaper = I[I_SHAPER]
+    if shaper == SHAPER_COUPLING:      # e_c = e + B ∫c, ė_c = ė + B c (eq. 20–23)
+        i0 = i0 + c0 * dt
+        i1 = i1 + c1 * dt
+        i2 = i2 + c2 * dt
+        E0 = e0 + P[F_B] * i0
+        E1 = e1 + P[F_B + 1] * i1
+        E2 = e2 + P[F_B + 2] * i2
+        Ed0 = ed0 + P[F_B] * c0
+        Ed1 = ed1 + P[F_B + 1] * c1
+        Ed2 = ed2 + P[F_B + 2] * c2
+    elif shaper == SHAPER_CROSS:       # E = (I + βT) e, Ė = (I + βT) ė (001 eq. 13–15)
+        S = (P[F_S], P[F_S + 1], P[F_S + 2], P[F_S + 3], P[F_S + 4], P[F_S + 5], P[F_S + 6], P[F_S + 7],
+             P[F_S + 8])
+        E0, E1, E2 = _gemv_c(S, e0, e1, e2)
+        Ed0, Ed1, Ed2 = _gemv_c(S, ed0, ed1, ed2)
+    else:
+        E0, E1, E2, Ed0, Ed1, Ed2 = e0, e1, e2, ed0, ed1, ed2
+    if I[I_FEEDBACK] == FB_SYNC:       # Λv (ė_c + D e_c) + Λp c (eq. 24–25)
+        w0 = P[F_G2] * (Ed0 + P[F_D] * E0) + P[F_G1] * c0
+        w1 = P[F_G2 + 1] * (Ed1 + P[F_D + 1] * E1) + P[F_G1 + 1] * c1
+        w2 = P[F_G2 + 2] * (Ed2 + P[F_D + 2] * E2) + P[F_G1 + 2] * c2
+    else:                              # kp E + kd Ė
+        w0 = P[F_G1] * E0 + P[F_G2] * Ed0
+        w1 = P[F_G1 + 1] * E1 + P[F_G2 + 1] * Ed1
+        w2 = P[F_G1 + 2] * E2 + P[F_G2 + 2] * Ed2
+    compensation = I[I_COMP]
+    if compensation == COMP_DYNAMICS:  # K_T u_d (eq. 25–26, 39)
+        ud0, ud1, ud2 = _dynamics_compensation(q0, q1, q2, qd0, qd1, qd2, rxd[0], rxd[1], rxd[2],
+                                               rxdd[0], rxdd[1], rxdd[2], P, I[I_CTRL_MODEL] == 1, L, io, hd,
+                                               powfn)
+        w0 = w0 + P[F_KT] * ud0
+        w1 = w1 + P[F_KT + 1] * ud1
+        w2 = w2 + P[F_KT + 2] * ud2
+    elif compensation == COMP_TDE:     # M̄ q̈_d + τ_(t−L) − M̄ q̈_(t−L) (001 eq. 19, 22)
+        w0 = w0 + (P[F_MBAR] * rqdd[0] + up0 - P[F_MBAR] * qdd0)
+        w1 = w1 + (P[F_MBAR + 1] * rqdd[1] + up1 - P[F_MBAR + 1] * qdd1)
+        w2 = w2 + (P[F_MBAR + 2] * rqdd[2] + up2 - P[F_MBAR + 2] * qdd2)
+    else:
+        w0 = w0 + 0.0
+        w1 = w1 + 0.0
+        w2 = w2 + 0.0
+    # np.clip(u, −limit, limit)
+    return (min(max(w0, -P[F_CLIM]), P[F_CLIM]), min(max(w1, -P[F_CLIM + 1]), P[F_CLIM + 1]),
+            min(max(w2, -P[F_CLIM + 2]), P[F_CLIM + 2]), i0, i1, i2)
+
+
 @njit(cache=True, nogil=True)
 def simulate(P, I, rq, rqd, rqdd, rx, rxd, rxdd, noise, y0, L, powfn, q_meas, command, applied, x_true, hit,
              status, max_fe):
@@ -557,17 +623,12 @@ def simulate(P, I, rq, rqd, rqdd, rx, rxd, rxdd, noise, y0, L, powfn, q_meas, co
     h6 = h / 6.0
     delay = I[I_DELAY]
     pexact = I[I_PLANT_MODEL] == 1
-    cexact = I[I_CTRL_MODEL] == 1
     coulomb = I[I_COULOMB] == 1
     has_noise = I[I_NOISE] == 1
     quant = I[I_QUANT] == 1
-    shaper = I[I_SHAPER]
-    feedback = I[I_FEEDBACK]
-    compensation = I[I_COMP]
     L1p = P[F_BODY + 5]
     lsb = P[F_LSB]
     kappa = P[F_KAPPA]
-    S = (P[F_S], P[F_S + 1], P[F_S + 2], P[F_S + 3], P[F_S + 4], P[F_S + 5], P[F_S + 6], P[F_S + 7], P[F_S + 8])
     dac = I[I_DAC]
     brake = I[I_BRAKE] == 1
     drive = np.zeros((N, 3))            # what the cabinet hands the plant each tick (its delay queue)
@@ -642,60 +703,8 @@ def simulate(P, I, rq, rqd, rqdd, rx, rxd, rxdd, noise, y0, L, powfn, q_meas, co
             qdd0 = qdd1 = qdd2 = 0.0
         pp0, pp1, pp2 = p0, p1, p2
         p0, p1, p2 = q0, q1, q2
-        # e = q_d − q, ė = q̇_d − q̇ and the deviation c (eq. 15, 18, 21; errors.py)
-        e0 = rq[k, 0] - q0
-        e1 = rq[k, 1] - q1
-        e2 = rq[k, 2] - q2
-        ed0 = rqd[k, 0] - qd0
-        ed1 = rqd[k, 1] - qd1
-        ed2 = rqd[k, 2] - qd2
-        es0 = e0 - e1
-        es1 = e1 - e2
-        es2 = e2 - e0
-        c0 = es0 - es2
-        c1 = es1 - es0
-        c2 = es2 - es1
-        if shaper == SHAPER_COUPLING:      # e_c = e + B ∫c, ė_c = ė + B c (eq. 20–23)
-            i0 = i0 + c0 * Ts
-            i1 = i1 + c1 * Ts
-            i2 = i2 + c2 * Ts
-            E0 = e0 + P[F_B] * i0
-            E1 = e1 + P[F_B + 1] * i1
-            E2 = e2 + P[F_B + 2] * i2
-            Ed0 = ed0 + P[F_B] * c0
-            Ed1 = ed1 + P[F_B + 1] * c1
-            Ed2 = ed2 + P[F_B + 2] * c2
-        elif shaper == SHAPER_CROSS:       # E = (I + βT) e, Ė = (I + βT) ė (001 eq. 13–15)
-            E0, E1, E2 = _gemv_c(S, e0, e1, e2)
-            Ed0, Ed1, Ed2 = _gemv_c(S, ed0, ed1, ed2)
-        else:
-            E0, E1, E2, Ed0, Ed1, Ed2 = e0, e1, e2, ed0, ed1, ed2
-        if feedback == FB_SYNC:            # Λv (ė_c + D e_c) + Λp c (eq. 24–25)
-            w0 = P[F_G2] * (Ed0 + P[F_D] * E0) + P[F_G1] * c0
-            w1 = P[F_G2 + 1] * (Ed1 + P[F_D + 1] * E1) + P[F_G1 + 1] * c1
-            w2 = P[F_G2 + 2] * (Ed2 + P[F_D + 2] * E2) + P[F_G1 + 2] * c2
-        else:                              # kp E + kd Ė
-            w0 = P[F_G1] * E0 + P[F_G2] * Ed0
-            w1 = P[F_G1 + 1] * E1 + P[F_G2 + 1] * Ed1
-            w2 = P[F_G1 + 2] * E2 + P[F_G2 + 2] * Ed2
-        if compensation == COMP_DYNAMICS:  # K_T u_d (eq. 25–26, 39)
-            ud0, ud1, ud2 = _dynamics_compensation(q0, q1, q2, qd0, qd1, qd2, rxd[k, 0], rxd[k, 1], rxd[k, 2],
-                                                   rxdd[k, 0], rxdd[k, 1], rxdd[k, 2], P, cexact, L, io, hd, powfn)
-            w0 = w0 + P[F_KT] * ud0
-            w1 = w1 + P[F_KT + 1] * ud1
-            w2 = w2 + P[F_KT + 2] * ud2
-        elif compensation == COMP_TDE:     # M̄ q̈_d + τ_(t−L) − M̄ q̈_(t−L) (001 eq. 19, 22)
-            w0 = w0 + (P[F_MBAR] * rqdd[k, 0] + u0p - P[F_MBAR] * qdd0)
-            w1 = w1 + (P[F_MBAR + 1] * rqdd[k, 1] + u1p - P[F_MBAR + 1] * qdd1)
-            w2 = w2 + (P[F_MBAR + 2] * rqdd[k, 2] + u2p - P[F_MBAR + 2] * qdd2)
-        else:
-            w0 = w0 + 0.0
-            w1 = w1 + 0.0
-            w2 = w2 + 0.0
-        # np.clip(u, −limit, limit)
-        u0p = min(max(w0, -P[F_CLIM]), P[F_CLIM])
-        u1p = min(max(w1, -P[F_CLIM + 1]), P[F_CLIM + 1])
-        u2p = min(max(w2, -P[F_CLIM + 2]), P[F_CLIM + 2])
+        u0p, u1p, u2p, i0, i1, i2 = _law(P, I, q0, q1, q2, qd0, qd1, qd2, qdd0, qdd1, qdd2, rq[k], rqd[k], rqdd[k],
+                                         rxd[k], rxdd[k], i0, i1, i2, u0p, u1p, u2p, Ts, L, io, hd, powfn)
         command[k, 0] = u0p
         command[k, 1] = u1p
         command[k, 2] = u2p
@@ -900,65 +909,10 @@ def controller_step(P, I, st, q, rq, rqd, rqdd, rxd, rxdd, dt, dt2, L, powfn, io
     st[C_PREV2], st[C_PREV2 + 1], st[C_PREV2 + 2] = p0, p1, p2
     st[C_PREV], st[C_PREV + 1], st[C_PREV + 2] = q0, q1, q2
     st[C_SAMPLES] = min(n + 1.0, 2.0)
-    e0 = rq[0] - q0
-    e1 = rq[1] - q1
-    e2 = rq[2] - q2
-    ed0 = rqd[0] - qd0
-    ed1 = rqd[1] - qd1
-    ed2 = rqd[2] - qd2
-    es0 = e0 - e1
-    es1 = e1 - e2
-    es2 = e2 - e0
-    c0 = es0 - es2
-    c1 = es1 - es0
-    c2 = es2 - es1
-    shaper = I[I_SHAPER]
-    if shaper == SHAPER_COUPLING:
-        i0 = st[C_INT] + c0 * dt
-        i1 = st[C_INT + 1] + c1 * dt
-        i2 = st[C_INT + 2] + c2 * dt
-        st[C_INT], st[C_INT + 1], st[C_INT + 2] = i0, i1, i2
-        E0 = e0 + P[F_B] * i0
-        E1 = e1 + P[F_B + 1] * i1
-        E2 = e2 + P[F_B + 2] * i2
-        Ed0 = ed0 + P[F_B] * c0
-        Ed1 = ed1 + P[F_B + 1] * c1
-        Ed2 = ed2 + P[F_B + 2] * c2
-    elif shaper == SHAPER_CROSS:
-        S = (P[F_S], P[F_S + 1], P[F_S + 2], P[F_S + 3], P[F_S + 4], P[F_S + 5], P[F_S + 6], P[F_S + 7],
-             P[F_S + 8])
-        E0, E1, E2 = _gemv_c(S, e0, e1, e2)
-        Ed0, Ed1, Ed2 = _gemv_c(S, ed0, ed1, ed2)
-    else:
-        E0, E1, E2, Ed0, Ed1, Ed2 = e0, e1, e2, ed0, ed1, ed2
-    if I[I_FEEDBACK] == FB_SYNC:
-        w0 = P[F_G2] * (Ed0 + P[F_D] * E0) + P[F_G1] * c0
-        w1 = P[F_G2 + 1] * (Ed1 + P[F_D + 1] * E1) + P[F_G1 + 1] * c1
-        w2 = P[F_G2 + 2] * (Ed2 + P[F_D + 2] * E2) + P[F_G1 + 2] * c2
-    else:
-        w0 = P[F_G1] * E0 + P[F_G2] * Ed0
-        w1 = P[F_G1 + 1] * E1 + P[F_G2 + 1] * Ed1
-        w2 = P[F_G1 + 2] * E2 + P[F_G2 + 2] * Ed2
-    compensation = I[I_COMP]
-    if compensation == COMP_DYNAMICS:
-        ud0, ud1, ud2 = _dynamics_compensation(q0, q1, q2, qd0, qd1, qd2, rxd[0], rxd[1], rxd[2],
-                                               rxdd[0], rxdd[1], rxdd[2], P, I[I_CTRL_MODEL] == 1, L, io, hd,
-                                               powfn)
-        w0 = w0 + P[F_KT] * ud0
-        w1 = w1 + P[F_KT + 1] * ud1
-        w2 = w2 + P[F_KT + 2] * ud2
-    elif compensation == COMP_TDE:
-        w0 = w0 + (P[F_MBAR] * rqdd[0] + st[C_UPREV] - P[F_MBAR] * qdd0)
-        w1 = w1 + (P[F_MBAR + 1] * rqdd[1] + st[C_UPREV + 1] - P[F_MBAR + 1] * qdd1)
-        w2 = w2 + (P[F_MBAR + 2] * rqdd[2] + st[C_UPREV + 2] - P[F_MBAR + 2] * qdd2)
-    else:
-        w0 = w0 + 0.0
-        w1 = w1 + 0.0
-        w2 = w2 + 0.0
     u = np.empty(3)
-    u[0] = min(max(w0, -P[F_CLIM]), P[F_CLIM])
-    u[1] = min(max(w1, -P[F_CLIM + 1]), P[F_CLIM + 1])
-    u[2] = min(max(w2, -P[F_CLIM + 2]), P[F_CLIM + 2])
+    u[0], u[1], u[2], st[C_INT], st[C_INT + 1], st[C_INT + 2] = _law(
+        P, I, q0, q1, q2, qd0, qd1, qd2, qdd0, qdd1, qdd2, rq, rqd, rqdd, rxd, rxdd, st[C_INT], st[C_INT + 1],
+        st[C_INT + 2], st[C_UPREV], st[C_UPREV + 1], st[C_UPREV + 2], dt, L, io, hd, powfn)
     st[C_UPREV], st[C_UPREV + 1], st[C_UPREV + 2] = u[0], u[1], u[2]
     return u
 
