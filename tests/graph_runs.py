@@ -49,3 +49,21 @@ def wait_for_progress(log: Path, min_lines: int = 1, timeout: float = 180) -> No
 
 def ctrl_c(p: subprocess.Popen) -> None:
     os.killpg(p.pid, signal.SIGINT)
+
+
+def assert_graph_equals_in_process_with_engines(tmp: Path, plant: str, controller: str) -> None:
+    """A 0.1 s SC–DC graph run with the given node engines equals the in-process runner (numpy) bit for bit."""
+    import numpy as np
+    from parasync_core import runner
+    from parasync_record import analysis
+    engine = tmp / 'engine.yaml'
+    engine.write_text(f'plant:\n  ros__parameters:\n    engine: {plant}\n'
+                      f'controller:\n  ros__parameters:\n    engine: {controller}\n')
+    cfgs = configs('sc_dc', short_config(tmp, 0.1), engine)
+    bag = tmp / 'engines.mcap'
+    done = run(bag, cfgs)
+    assert done.returncode == 0, done.stdout
+    g, r = analysis.load_run(bag), runner.run_files(cfgs)
+    assert len(g.t) == len(r.t) == 1000
+    for f in ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied'):
+        np.testing.assert_array_equal(getattr(g, f), getattr(r, f), err_msg=f)

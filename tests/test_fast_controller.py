@@ -156,18 +156,9 @@ def test_realtime_overlay_compiles_the_controller():
     assert controller_from(flats['controller']).engine == 'numba'
 
 
-def test_graph_with_numba_controller_and_plant_equals_the_in_process_runner_bit_for_bit(tmp_path):
-    engine = tmp_path / 'engine.yaml'
-    engine.write_text('plant:\n  ros__parameters:\n    engine: numba\n'
-                      'controller:\n  ros__parameters:\n    engine: numba\n')
-    cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 0.1), engine)
-    bag = tmp_path / 'numba.mcap'
-    done = gr.run(bag, cfgs)
-    assert done.returncode == 0, done.stdout
-    g, r = analysis.load_run(bag), runner.run_files(cfgs)
-    assert len(g.t) == len(r.t) == 1000
-    for f in ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied'):
-        np.testing.assert_array_equal(getattr(g, f), getattr(r, f), err_msg=f)
+def test_graph_with_numpy_controller_and_plant_equals_the_in_process_runner_bit_for_bit(tmp_path):
+    # tapmp_sim.yaml compiles both nodes (tests/test_graph.py); the reference engines through the graph too
+    gr.assert_graph_equals_in_process_with_engines(tmp_path, 'numpy', 'numpy')
 
 
 def test_gain_change_mid_run_with_the_compiled_controller(tmp_path, monkeypatch):

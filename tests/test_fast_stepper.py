@@ -10,7 +10,6 @@ from parasync_core import plant as pl
 from parasync_core import runner
 from parasync_core.config import ConfigError, load_run, plant_from, load_param_files
 from parasync_core.fast import tapmp_engine as te
-from parasync_record import analysis
 
 import graph_runs as gr
 from conftest import CONFIG
@@ -123,14 +122,5 @@ def test_stepper_refuses_par4():
         te.make_stepper(Par4PlantParams())
 
 
-def test_graph_with_the_numba_plant_equals_the_in_process_runner_bit_for_bit(tmp_path):
-    engine = tmp_path / 'engine.yaml'
-    engine.write_text('plant:\n  ros__parameters:\n    engine: numba\n')
-    cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 0.1), engine)
-    bag = tmp_path / 'numba.mcap'
-    done = gr.run(bag, cfgs)
-    assert done.returncode == 0, done.stdout
-    g, r = analysis.load_run(bag), runner.run_files(cfgs)
-    assert len(g.t) == len(r.t) == 1000
-    for f in ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied'):
-        np.testing.assert_array_equal(getattr(g, f), getattr(r, f), err_msg=f)
+def test_graph_with_the_numba_plant_and_numpy_controller_equals_the_in_process_runner_bit_for_bit(tmp_path):
+    gr.assert_graph_equals_in_process_with_engines(tmp_path, 'numba', 'numpy')
