@@ -1,17 +1,19 @@
-"""A controller = error shaping + feedback + compensation; each paper's law is a configuration of parts.
+"""A controller = error shaping + feedback + compensation, each a part of the law (:mod:`.laws`).
 
-``Controller.step(q_measured, reference, dt) -> command`` is the whole interface: it holds its own state
-(previous encoder samples, integrals, previous command), never reads a clock, and is the same object under the
-rclpy controller node and in the in-process runner.
+``Controller.step(q_measured, reference, dt) -> command`` is the whole interface. Gains are a frozen value
+(:func:`law_gains`), the state (encoder history, ∫c dt, previous command, forward-kinematics warm start) a
+struct of buffers (:func:`new_state`), kept apart — as Drake keeps state in a Context — so retuning replaces the
+gains and leaves the state alone. The per-tick arithmetic is the kernel :func:`control_step`, run by either
+engine (:mod:`parasync_core.kernels`); the same object serves the rclpy controller node and the in-process runner.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-
 import numpy as np
 
-from .compensation import Sample
-from .errors import Shaped
+from ..kernels import clip, kernel
+from ..structs import Struct
+from ..sim.slots import compensate, feedback, shape
 
 
 @dataclass(frozen=True)
@@ -26,69 +28,116 @@ class Reference:
     xdd: np.ndarray | None = None
 
 
-class BackwardDifference:
-    """Velocity and acceleration from encoder positions only (the cabinet has no tachometer).
+def law_gains(shaper: Struct, feedback: Struct, compensation: Struct, limit) -> Struct:
+    """The gains of the three parts of a law, and the controller's output limit per joint."""
+    return Struct('LawGains', shaper=shaper, feedback=feedback, compensation=compensation,
+                  limit=np.asarray(limit, dtype=float))
 
-    q̇_k = (q_k − q_(k−1)) / Δt and q̈_k = (q_k − 2 q_(k−1) + q_(k−2)) / Δt². Before enough samples exist the
-    missing differences are zero (the cabinet starts its differentiator from rest).
+
+def new_state(n: int, m: int, workspace: int) -> Struct:
+    """A controller that has seen no encoder sample yet:
+
+    counters     (encoder samples seen, capped at 2; forward-kinematics warm start valid)
+    q_prev       q_(k−1);  q_prev2: q_(k−2)
+    qd, qdd      this tick's backward differences q̇_k, q̈_k (the latter centred one tick back, t − Ts)
+    integral     ∫ c dt (the coupling shaper);  u_prev: the previous command after the output limit
+    e, ed        this tick's tracking errors;  E, Ed, c: the shaped errors;  comp: the compensation term
+    pose         (m,) the pose the last forward kinematics found (its next warm start);  ws: platform scratch
     """
+    z = np.zeros(n)
+    return Struct('ControllerState', counters=np.zeros(2, dtype=np.int64), q_prev=z, q_prev2=z, qd=z, qdd=z,
+                  integral=z, u_prev=z, e=z, ed=z, E=z, Ed=z, c=z, comp=z, pose=np.zeros(m),
+                  ws=np.zeros(max(workspace, 1)))
 
-    def __init__(self) -> None:
-        self.history: list[np.ndarray] = []
 
-    def reset(self) -> None:
-        self.history = []
+def new_reference_row(n: int, m: int) -> Struct:
+    """One tick's reference as the controller reads it: joint q, q̇, q̈ and task x, ẋ, ẍ (zeros where absent)."""
+    return Struct('ReferenceRow', q=np.zeros(n), qd=np.zeros(n), qdd=np.zeros(n), x=np.zeros(m), xd=np.zeros(m),
+                  xdd=np.zeros(m))
 
-    def update(self, q: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        self.history = ([q] + self.history)[:3]
-        h = self.history
-        qd = (h[0] - h[1]) / dt if len(h) > 1 else np.zeros_like(q)
-        qdd = (h[0] - 2.0 * h[1] + h[2]) / dt ** 2 if len(h) > 2 else np.zeros_like(q)
-        return qd, qdd
+
+@kernel
+def backward_difference(cs, q, dt: float) -> None:
+    """q̇_k = (q_k − q_(k−1)) / Δt and q̈_k = (q_k − 2 q_(k−1) + q_(k−2)) / Δt², from encoder positions only (the
+    cabinet has no tachometer). Before enough samples exist the missing differences are zero (the cabinet starts
+    its differentiator from rest)."""
+    seen = cs.counters[0]
+    for i in range(len(q)):
+        cs.qd[i] = (q[i] - cs.q_prev[i]) / dt if seen >= 1 else 0.0
+        cs.qdd[i] = (q[i] - 2.0 * cs.q_prev[i] + cs.q_prev2[i]) / (dt * dt) if seen >= 2 else 0.0
+        cs.q_prev2[i] = cs.q_prev[i]
+        cs.q_prev[i] = q[i]
+    cs.counters[0] = seen + 1 if seen < 2 else 2
+
+
+@kernel
+def control_step(cs, g, model, ref, q, dt: float, u) -> None:
+    """u ← clip(feedback(shape(e, ė)) + compensation, ±limit) for the encoder reading ``q`` of this tick and its
+    reference row ``ref``; e = q_d − q (000 eq. 15), ė = q̇_d − q̇."""
+    backward_difference(cs, q, dt)
+    for i in range(len(q)):
+        cs.e[i] = ref.q[i] - q[i]
+        cs.ed[i] = ref.qd[i] - cs.qd[i]
+    shape(g.shaper, cs, dt)
+    feedback(g.feedback, cs, u)
+    compensate(g.compensation, model, cs, ref, q, u)
+    for i in range(len(q)):
+        u[i] = clip(u[i], -g.limit[i], g.limit[i])
+        cs.u_prev[i] = u[i]
 
 
 class Controller:
-    """command = clip(feedback(shaper(e, ė)) + compensation(sample, previous command), ±limit)."""
+    """The law of a :class:`~parasync_core.setups.ControllerSetup` on ``engine``, tick by tick."""
 
-    def __init__(self, shaper, feedback, compensation, command_limit: np.ndarray | float = np.inf,
-                 name: str = 'custom'):
-        self.shaper = shaper
-        self.feedback = feedback
-        self.compensation = compensation
-        self.command_limit = np.asarray(command_limit, dtype=float)
-        self.name = name
-        self.diff = BackwardDifference()
-        self.previous_command: np.ndarray | None = None
-        self.last_shaped: Shaped | None = None
+    def __init__(self, setup, engine: str | None = None) -> None:
+        from .. import kernels
+        self.engine = engine or setup.engine
+        self.name = setup.law.name
+        self.needs_task = setup.law.needs_task
+        self.n, self.m = setup.n_joints, setup.task_dims
+        self.platform = setup.platform
+        self.k = kernels.build(self.engine, {'control_step': control_step}, setup.law.slots(setup.platform),
+                               f'{setup.platform.name}_{self.name}')['control_step']
+        self.struct = new_state(self.n, self.m, self.platform.workspace)
+        self.ref = new_reference_row(self.n, self.m)
+        self._use(setup)
+
+    def _use(self, setup) -> None:
+        self.setup = setup
+        self.gains = setup.gains
+        self.args = (self.struct.arg(self.engine), setup.gains.arg(self.engine), setup.model.arg(self.engine),
+                     self.ref.arg(self.engine))
+
+    @property
+    def state(self):
+        return self.struct.view
+
+    @property
+    def command_limit(self) -> np.ndarray:
+        return self.gains.limit.copy()
+
+    @property
+    def previous_command(self) -> np.ndarray | None:
+        return self.state.u_prev.copy() if self.state.counters[0] else None
 
     def reset(self) -> None:
-        self.shaper.reset()
-        self.compensation.reset()
-        self.diff.reset()
-        self.previous_command = None
-        self.last_shaped = None
+        self.struct.buffer[...] = new_state(self.n, self.m, self.platform.workspace).buffer
 
     def retune(self, new: 'Controller') -> None:
-        """Take over the gains of ``new`` (same law) and keep this controller's state: the encoder history,
-        the previous command and each part's ``STATE`` attributes (e.g. the integral of c). A gain change during
-        a run therefore acts from the next tick on without a reset transient."""
+        """Take over the gains of ``new`` (same law) and keep this controller's state: the encoder history, the
+        previous command, ∫c dt, the warm start. A gain change during a run therefore acts from the next tick on
+        without a reset transient."""
         if self.name != new.name:
             raise ValueError(f'cannot retune {self.name} with the gains of {new.name}')
-        for mine, theirs in ((self.shaper, new.shaper), (self.feedback, new.feedback),
-                             (self.compensation, new.compensation)):
-            keep = getattr(mine, 'STATE', ())
-            mine.__dict__.update({k: v for k, v in vars(theirs).items() if k not in keep})
-        self.command_limit = new.command_limit
+        self._use(new.setup)
 
-    def step(self, q: np.ndarray, ref: Reference, dt: float) -> np.ndarray:
-        q = np.asarray(q, dtype=float)
-        qd, qdd = self.diff.update(q, dt)
-        if self.previous_command is None:
-            self.previous_command = np.zeros_like(q)
-        shaped = self.shaper.shape(ref.q - q, ref.qd - qd, dt)
-        sample = Sample(q, qd, qdd, ref.q, ref.qd, ref.qdd, ref.x, ref.xd, ref.xdd)
-        u = self.feedback(shaped) + self.compensation(sample, self.previous_command)
-        u = np.clip(u, -self.command_limit, self.command_limit)
-        self.previous_command = u
-        self.last_shaped = shaped
+    def step(self, q, ref: Reference, dt: float) -> np.ndarray:
+        if self.needs_task and (ref.xd is None or ref.xdd is None):
+            raise ValueError('dynamics compensation needs the task-space reference (ẋ_d, ẍ_d)')
+        row = self.ref.view
+        for name in ('q', 'qd', 'qdd', 'x', 'xd', 'xdd'):
+            value = getattr(ref, name)
+            getattr(row, name)[:] = 0.0 if value is None else value
+        u = np.empty(self.n)
+        self.k(*self.args, np.asarray(q, dtype=float), float(dt), u)
         return u

@@ -1,35 +1,37 @@
-"""Feedback laws acting on shaped errors; outputs in command units (N for the TAPMP in SI)."""
+"""Feedback laws acting on shaped errors (the feedback parts of the laws); outputs in command units."""
 from __future__ import annotations
 
 import numpy as np
 
-from .errors import Shaped
+from ..kernels import kernel
+from ..structs import Struct
 
 
-class PDFeedback:
-    """u_fb = K_p E + K_d Ė — APD–DC's k_p e + k_v ė (000 eq. 38), PD and SPD (001 eq. 17)."""
-
-    def __init__(self, kp: np.ndarray, kd: np.ndarray):
-        self.kp = np.asarray(kp, dtype=float)
-        self.kd = np.asarray(kd, dtype=float)
-
-    def __call__(self, s: Shaped) -> np.ndarray:
-        return self.kp * s.E + self.kd * s.Ed
+def pd_gains(kp, kd) -> Struct:
+    """K_p [command unit per m or rad], K_d [command unit per m/s or rad/s]."""
+    return Struct('PD', kp=np.asarray(kp, dtype=float), kd=np.asarray(kd, dtype=float))
 
 
-class SyncFeedback:
-    """u_fb = Λ_v n + Λ_p c with n = ė_c + D e_c — the feedback part of SC–DC (000 eq. 24–25).
+def sync_gains(lambda_v, lambda_p, D) -> Struct:
+    """Λv [command unit per m/s or rad/s], Λp [command unit per m or rad], D [1/s]."""
+    return Struct('Sync', lambda_v=np.asarray(lambda_v, dtype=float), lambda_p=np.asarray(lambda_p, dtype=float),
+                  D=np.asarray(D, dtype=float))
 
-    Expanded, Λ_v D is the stiffness on the coupling error and Λ_v the damping: with the eq. 40 gains,
-    Λ_v D = 3.0e4 N/m against APD–DC's k_p = Λ_p = 8.0e3 N/m (eq. 41), so part of SC–DC's advantage in the
+
+@kernel
+def pd(g, cs, u) -> None:
+    """u = K_p E + K_d Ė — APD–DC's k_p e + k_v ė (000 eq. 38), PD and SPD (001 eq. 17)."""
+    for i in range(len(u)):
+        u[i] = g.kp[i] * cs.E[i] + g.kd[i] * cs.Ed[i]
+
+
+@kernel
+def sync(g, cs, u) -> None:
+    """u = Λv n + Λp c with n = ė_c + D e_c — the feedback part of SC–DC (000 eq. 24–25).
+
+    Expanded, Λv D is the stiffness on the coupling error and Λv the damping: with the eq. 40 gains,
+    Λv D = 3.0e4 N/m against APD–DC's k_p = Λp = 8.0e3 N/m (eq. 41), so part of SC–DC's advantage in the
     paper's comparison is stiffness, not synchronization.
     """
-
-    def __init__(self, lambda_v: np.ndarray, lambda_p: np.ndarray, D: np.ndarray):
-        self.lambda_v = np.asarray(lambda_v, dtype=float)
-        self.lambda_p = np.asarray(lambda_p, dtype=float)
-        self.D = np.asarray(D, dtype=float)
-
-    def __call__(self, s: Shaped) -> np.ndarray:
-        n = s.Ed + self.D * s.E
-        return self.lambda_v * n + self.lambda_p * s.c
+    for i in range(len(u)):
+        u[i] = g.lambda_v[i] * (cs.Ed[i] + g.D[i] * cs.E[i]) + g.lambda_p[i] * cs.c[i]

@@ -1,0 +1,111 @@
+"""The control laws: one registry entry each — name, label, gains (with units), and the three parts it is made of.
+
+A law is error shaping + feedback + compensation (:mod:`.errors`, :mod:`.feedback`, :mod:`.compensation`), for
+any number of joints; the nodes, the in-process runner, the reports, the comparison matrix and the eq. 25 check
+all read this table. Adding a law from existing parts is one :class:`Law` entry here plus its gains in the
+platform files; a new part is one kernel with its gains' NamedTuple.
+
+Gain units are written with ``u`` for the platform's command unit and ``q`` for its joint unit (TAPMP: N and m;
+Par4: V and rad).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from . import compensation as comp
+from . import errors as err
+from . import feedback as fb
+from ..structs import Struct
+from .controller import law_gains
+
+SHAPERS = {'tracking': err.tracking, 'cross_coupled': err.cross_coupled, 'coupling_integral': err.coupling_integral}
+FEEDBACKS = {'pd': fb.pd, 'sync': fb.sync}
+COMPENSATIONS = {'none': comp.none, 'dynamics': comp.dynamics, 'time_delay': comp.time_delay}
+
+
+@dataclass(frozen=True)
+class Gain:
+    """A per-joint gain of a law: its symbol, unit (in ``u`` and ``q``), meaning; > 0, or ≥ 0 if ``may_be_zero``."""
+
+    name: str
+    unit: str
+    meaning: str
+    may_be_zero: bool = False
+
+
+@dataclass(frozen=True)
+class Law:
+    name: str
+    label: str
+    source: str
+    gains: tuple[Gain, ...]
+    shaper: str
+    feedback: str
+    compensation: str
+    parts: Callable[[dict[str, tuple]], tuple]     # the law's gains → (shaper, feedback, compensation) gains
+
+    @property
+    def needs_task(self) -> bool:
+        """Model-based dynamics compensation needs the task-space reference (ẋ_d, ẍ_d)."""
+        return self.compensation == 'dynamics'
+
+    @property
+    def time_delay(self) -> bool:
+        """Time-delay estimation: 001 eq. 25 is checked at start-up."""
+        return self.compensation == 'time_delay'
+
+    def gains_of(self, values: dict[str, tuple], limit: tuple) -> Struct:
+        """The gains the kernels read, from the law's declared gains (one tuple per gain, one value per joint)."""
+        return law_gains(*self.parts(values), limit)
+
+    def slots(self, platform) -> dict:
+        """The kernels this law plugs into the generic controller step (with the platform's)."""
+        return {**platform.kernels, 'shape': SHAPERS[self.shaper], 'feedback': FEEDBACKS[self.feedback],
+                'compensate': COMPENSATIONS[self.compensation]}
+
+
+def _times(a: tuple, b: tuple) -> tuple:
+    return tuple(x * y for x, y in zip(a, b))
+
+
+KP = Gain('kp', 'u/q', 'proportional gain K_p')
+LAMBDA_P = Gain('lambda_p', 'u/q', 'Λp, gain on the deviation c of the synchronization errors (000 eq. 25)')
+LAMBDA_V = Gain('lambda_v', 'u·s/q', 'Λv, gain on n = ė_c + D e_c (000 eq. 25)')
+B = Gain('B', '1/s', 'B, coupling coefficient of ∫c (000 eq. 22)')
+D = Gain('D', '1/s', 'D, balance of synchronization and tracking (000 eq. 24)')
+M_BAR = Gain('M_bar', 'u·s²/q', 'M̄, the constant inertia of time-delay estimation (001 eq. 19, 25)')
+
+LAWS: dict[str, Law] = {law.name: law for law in (
+    Law('pd', 'PD', '001 eq. 17 with β = 0',
+        (KP, Gain('kd', 'u·s/q', 'derivative gain K_d')),
+        'tracking', 'pd', 'none',
+        lambda g: (err.tracking_gains(), fb.pd_gains(g['kp'], g['kd']), comp.no_gains())),
+    Law('spd', 'SPD', '001 eq. 11–17',
+        (KP, Gain('kd', 'u·s/q', 'derivative gain K_d'), Gain('beta', '1', 'β, cross-coupling coefficient (001 eq. 13)')),
+        'cross_coupled', 'pd', 'none',
+        lambda g: (err.cross_coupled_gains(g['beta']), fb.pd_gains(g['kp'], g['kd']), comp.no_gains())),
+    Law('spd_tde', 'SPD–TDE', '001 eq. 13–22 (eq. 19/22, not the double M̄ of eq. 23)',
+        (Gain('kp_star', '1/s²', 'K_P*, TDE proportional gain (001 eq. 20)'),
+         Gain('kd_star', '1/s', 'K_D*, TDE derivative gain (001 eq. 20)'),
+         Gain('beta_star', '1', 'β*, TDE cross-coupling coefficient (001 eq. 13)'), M_BAR),
+        'cross_coupled', 'pd', 'time_delay',
+        lambda g: (err.cross_coupled_gains(g['beta_star']),
+                   fb.pd_gains(_times(g['M_bar'], g['kp_star']), _times(g['M_bar'], g['kd_star'])),
+                   comp.time_delay_gains(g['M_bar']))),
+    Law('apd_dc', 'APD–DC', '000 eq. 38–39 (J⁻ᵀ, not eq. 39\'s J⁻¹)',
+        (KP, Gain('kv', 'u·s/q', 'velocity gain k_v (000 eq. 38)'),
+         Gain('K_T1', '1', 'K_T1, dynamics-compensation gain (000 eq. 38); 0 switches it off', may_be_zero=True)),
+        'tracking', 'pd', 'dynamics',
+        lambda g: (err.tracking_gains(), fb.pd_gains(g['kp'], g['kv']), comp.dynamics_gains(g['K_T1']))),
+    Law('sc_dc', 'SC–DC', '000 eq. 15–26',
+        (LAMBDA_P, LAMBDA_V, B, D, Gain('K_T', '1', 'K_T, dynamics-compensation gain (000 eq. 25)', may_be_zero=True)),
+        'coupling_integral', 'sync', 'dynamics',
+        lambda g: (err.coupling_integral_gains(g['B']), fb.sync_gains(g['lambda_v'], g['lambda_p'], g['D']),
+                   comp.dynamics_gains(g['K_T']))),
+    Law('sc_tde', 'SC–TDE', "000 eq. 15–25 with 001's time-delay estimation for the model (000's future work)",
+        (LAMBDA_P, LAMBDA_V, B, D, M_BAR),
+        'coupling_integral', 'sync', 'time_delay',
+        lambda g: (err.coupling_integral_gains(g['B']), fb.sync_gains(g['lambda_v'], g['lambda_p'], g['D']),
+                   comp.time_delay_gains(g['M_bar']))),
+)}

@@ -1,0 +1,320 @@
+"""One source, two runners: the per-tick equations as plain float code that CPython runs and numba compiles.
+
+Every per-tick function of ParaSync (kinematics, dynamics, RK4, friction, amplifier, encoder, cabinet checks,
+DAC, every control-law part, TDE) is written once, as plain arithmetic on floats, tuples and 1-D float64 buffers,
+and marked ``@kernel``. Two engines run the very same source:
+
+``numpy``  CPython runs the functions as they are (the reference path; the name is historical);
+``numba``  numba compiles them (``njit``, no fastmath, ``cache=True``).
+
+Both give the same numbers bit for bit on any CPU, by construction: no BLAS, LAPACK or ufunc call on the per-tick
+path, numba contracts no multiply-add without fastmath, and ``math.*`` resolves to the same libm in both
+(``../shared/notes/one-source-exactness.md``). The traps that are left are avoided by rule and by the helpers
+below: no ``**`` (CPython calls libm ``pow``, numba multiplies; write ``a * a``), no ``min``/``max`` on values
+that may be NaN (:func:`clip`), no math-domain exceptions (:func:`sqrt`, :func:`asin`, :func:`sin`, :func:`cos`
+give NaN where CPython's ``math`` would raise), no division by a value that may be zero (:func:`quotient`).
+
+**Slots.** Generic code (the servo tick, RK4, the controller's step) calls what a platform or a law supplies
+through *slots*: stubs marked ``@slot`` (:mod:`parasync_core.sim.slots`) that document the signature. :func:`bind`
+copies the generic functions that reach a slot with the slot names resolved to the implementations given, so the
+same generic source serves every platform and law, in CPython and compiled (numba links the callees in). numba
+caches each binding under a name that carries a hash of every source involved, so an edit anywhere recompiles.
+"""
+from __future__ import annotations
+
+import hashlib
+import inspect
+import math
+import types
+from collections.abc import Callable
+
+import numpy as np
+
+NAN = math.nan
+INF = math.inf
+ENGINES = ('numpy', 'numba')
+
+_KERNEL = '__parasync_kernel__'
+_SLOT = '__parasync_slot__'
+
+
+def kernel(fn: Callable) -> Callable:
+    """Mark ``fn`` as per-tick code that both engines run (returns ``fn`` unchanged)."""
+    setattr(fn, _KERNEL, True)
+    return fn
+
+
+def slot(fn: Callable) -> Callable:
+    """Mark ``fn`` as a slot stub: generic code calls it, :func:`bind` replaces it by an implementation."""
+    setattr(fn, _KERNEL, True)
+    setattr(fn, _SLOT, True)
+    return fn
+
+
+def is_kernel(obj: object) -> bool:
+    return isinstance(obj, types.FunctionType) and getattr(obj, _KERNEL, False)
+
+
+def is_slot(obj: object) -> bool:
+    return isinstance(obj, types.FunctionType) and getattr(obj, _SLOT, False)
+
+
+def frozen(values, dtype=float) -> np.ndarray:
+    """A read-only 1-D array of ``values``: how vectors travel in kernel parameters (indexing an array is a load;
+    indexing a tuple field of a NamedTuple with a runtime index makes numba spill the whole NamedTuple)."""
+    a = np.array(values, dtype=dtype).reshape(-1)
+    a.flags.writeable = False
+    return a
+
+
+def frozen_fields(nt):
+    """A NamedTuple whose tuple and list fields are :func:`frozen` arrays."""
+    return nt._replace(**{k: frozen(v) for k, v in nt._asdict().items() if isinstance(v, (tuple, list))})
+
+
+# --- scalar helpers: identical results in CPython and numba, NaN instead of exceptions ------------------------
+
+@kernel
+def clip(x: float, lo: float, hi: float) -> float:
+    """x limited to [lo, hi]; NaN stays NaN (as np.clip)."""
+    if x < lo:
+        return lo
+    if x > hi:
+        return hi
+    return x
+
+
+@kernel
+def rint(x: float) -> float:
+    """Round half to even (as np.rint): exact for |x| < 2⁵¹ by adding and removing 1.5·2⁵², where the spacing of
+    doubles is 1; larger magnitudes are integers already; NaN and ±inf pass through."""
+    if abs(x) < 2251799813685248.0:
+        return (x + 6755399441055744.0) - 6755399441055744.0
+    return x
+
+
+@kernel
+def sqrt(x: float) -> float:
+    """√x, NaN for x < 0 or NaN (CPython's math.sqrt raises there)."""
+    if x >= 0.0:
+        return math.sqrt(x)
+    return NAN
+
+
+@kernel
+def asin(x: float) -> float:
+    """arcsin x, NaN outside [−1, 1] or for NaN."""
+    if -1.0 <= x <= 1.0:
+        return math.asin(x)
+    return NAN
+
+
+@kernel
+def sin(x: float) -> float:
+    """sin x, NaN for ±inf or NaN."""
+    if math.isfinite(x):
+        return math.sin(x)
+    return NAN
+
+
+@kernel
+def cos(x: float) -> float:
+    """cos x, NaN for ±inf or NaN."""
+    if math.isfinite(x):
+        return math.cos(x)
+    return NAN
+
+
+@kernel
+def tanh(x: float) -> float:
+    """tanh x; ±1 for |x| ≥ 22 without calling libm (where tanh x rounds to ±1 in any correctly rounded libm, and
+    glibc's tanh returns ±1 itself): the smooth sign of Coulomb friction saturates on most ticks."""
+    if x >= 22.0:
+        return 1.0
+    if x <= -22.0:
+        return -1.0
+    return math.tanh(x)
+
+
+@kernel
+def quotient(a: float, b: float) -> float:
+    """a / b with IEEE semantics also for b = 0 (±inf, or NaN for 0/0 and NaN/0), where CPython would raise."""
+    if b != 0.0:
+        return a / b
+    if a != a or a == 0.0:
+        return NAN
+    return math.copysign(INF, a) * math.copysign(1.0, b)
+
+
+@kernel
+def all_finite(v) -> bool:
+    """Every element of the buffer ``v`` is finite."""
+    for i in range(len(v)):
+        if not math.isfinite(v[i]):
+            return False
+    return True
+
+
+# --- binding generic code to slots -------------------------------------------------------------------------
+
+def _kernel_globals(fn: types.FunctionType) -> dict[str, types.FunctionType]:
+    """The kernels and slots ``fn`` refers to by global name."""
+    out = {}
+    for name in fn.__code__.co_names:
+        value = fn.__globals__.get(name)
+        if is_kernel(value):
+            out[name] = value
+    return out
+
+
+def _closure(roots: list[types.FunctionType], impl: dict[str, types.FunctionType]
+             ) -> tuple[list[types.FunctionType], set[types.FunctionType]]:
+    """Every kernel reachable from ``roots`` (slots resolved through ``impl``), and the subset that reaches a slot."""
+    seen: list[types.FunctionType] = []
+    stack = list(roots)
+    while stack:
+        fn = stack.pop()
+        if fn in seen:
+            continue
+        seen.append(fn)
+        for value in _kernel_globals(fn).values():
+            stack.append(impl[value.__name__] if is_slot(value) else value)
+    reaches = {fn for fn in seen if any(is_slot(v) for v in _kernel_globals(fn).values())}
+    changed = True
+    while changed:
+        changed = False
+        for fn in seen:
+            if fn not in reaches and any(
+                    (impl[v.__name__] if is_slot(v) else v) in reaches for v in _kernel_globals(fn).values()):
+                reaches.add(fn)
+                changed = True
+    return seen, reaches
+
+
+def source_hash(functions: list[types.FunctionType], salt: str = '') -> str:
+    """A digest of the source of ``functions`` (module, name and text) and ``salt``: the cache key of a binding."""
+    h = hashlib.sha1(salt.encode())
+    for fn in sorted(functions, key=lambda f: (f.__module__, f.__qualname__)):
+        h.update(f'{fn.__module__}.{fn.__qualname__}\n'.encode())
+        try:
+            h.update(inspect.getsource(fn).encode())
+        except (OSError, TypeError):            # no source file: the bytecode and constants instead
+            h.update(fn.__code__.co_code + repr(fn.__code__.co_consts).encode())
+    return h.hexdigest()[:16]
+
+
+def bind(entries: dict[str, Callable], impl: dict[str, Callable], tag: str, salt: str = '') -> dict[str, Callable]:
+    """Copies of the ``entries`` (and of every kernel between them and a slot) in which each slot named in ``impl``
+    is the function given there. Kernels that reach no slot are shared, not copied. The copies' qualified names
+    carry ``tag`` and the source hash, so numba caches each binding apart and recompiles after any edit.
+
+    Returns {name: function} for the entries, plus ``'__all__'``: every kernel the binding runs (for the engine).
+    """
+    missing = {v.__name__ for f in entries.values() for v in _walk_slots(f, impl)} - set(impl)
+    if missing:
+        raise ValueError(f'no implementation for the slot(s) {sorted(missing)}')
+    roots = list(entries.values()) + list(impl.values())
+    seen, reaches = _closure(roots, impl)
+    digest = source_hash(seen, salt)
+    spaces: dict[int, dict] = {}          # one globals dict per original module namespace
+    copies: dict[types.FunctionType, types.FunctionType] = {}
+    for fn in seen:
+        if fn in reaches:
+            g = spaces.setdefault(id(fn.__globals__), dict(fn.__globals__))
+            c = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__)
+            c.__qualname__ = f'{fn.__qualname__}__{tag}_{digest}'
+            c.__module__ = fn.__module__
+            c.__doc__ = fn.__doc__
+            setattr(c, _KERNEL, True)
+            copies[fn] = c
+    for g in spaces.values():             # inside a copy, slots and copied kernels resolve to the copies
+        for name, value in list(g.items()):
+            if is_slot(value):
+                g[name] = copies.get(impl[value.__name__], impl[value.__name__])
+            elif is_kernel(value) and value in copies:
+                g[name] = copies[value]
+    out = {name: copies.get(fn, fn) for name, fn in entries.items()}
+    out['__all__'] = [copies.get(fn, fn) for fn in seen]
+    return out
+
+
+def _walk_slots(fn: types.FunctionType, impl: dict) -> list[types.FunctionType]:
+    """The slots reachable from ``fn`` (stopping at slots that have no implementation)."""
+    found, seen, stack = [], set(), [fn]
+    while stack:
+        f = stack.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        for v in _kernel_globals(f).values():
+            if is_slot(v):
+                found.append(v)
+                if v.__name__ in impl:
+                    stack.append(impl[v.__name__])
+            else:
+                stack.append(v)
+    return found
+
+
+# --- the engines -----------------------------------------------------------------------------------------
+
+class _Fast:
+    """A compiled entry point called without numba's per-call type dispatch once it is compiled (the node calls
+    it every tick: dispatch on a NamedTuple argument costs microseconds)."""
+
+    def __init__(self, dispatcher) -> None:
+        self.dispatcher = dispatcher
+        self.entry = None
+
+    def __call__(self, *args):
+        if self.entry is None:
+            out = self.dispatcher(*args)
+            if len(self.dispatcher.overloads) == 1:
+                self.entry = next(iter(self.dispatcher.overloads.values())).entry_point
+            return out
+        return self.entry(*args)
+
+
+_JITTED: set[types.FunctionType] = set()
+#: numba options of every kernel: IEEE division (a zero divisor gives ±inf/NaN, as in CPython with the guards
+#: above, instead of a raised exception), and no reference counting — kernels allocate nothing (they write into
+#: the buffers and structs they are given), so the atomic reference counts numba would otherwise keep on every
+#: array view are pure cost.
+OPTIONS = {'error_model': 'numpy', '_nrt': False}
+
+
+_BUILT: dict = {}
+
+
+def build(engine: str, entries: dict[str, Callable], impl: dict[str, Callable], tag: str) -> dict[str, Callable]:
+    """The ``entries`` bound to ``impl`` (:func:`bind`) and ready to run with ``engine``: plain functions for
+    ``'numpy'``, compiled ones for ``'numba'`` (compiled on first call or loaded from numba's cache). Built once
+    per process for the same entries, implementations and engine."""
+    if engine not in ENGINES:
+        raise ValueError(f'engine must be one of {ENGINES}, got {engine!r}')
+    key = (engine, tag, tuple(entries.items()), tuple(sorted(impl.items())))
+    if key not in _BUILT:
+        _BUILT[key] = _build(engine, entries, impl, tag)
+    return _BUILT[key]
+
+
+def _build(engine: str, entries: dict[str, Callable], impl: dict[str, Callable], tag: str) -> dict[str, Callable]:
+    bound = bind(entries, impl, tag, repr(sorted(OPTIONS.items())))
+    every = bound.pop('__all__')
+    if engine == 'numpy':
+        return bound
+    import numba
+    from numba.extending import register_jitable
+    entry_fns = set(bound.values())
+    for fn in every:
+        if fn not in entry_fns and fn not in _JITTED:
+            register_jitable(**OPTIONS)(fn)
+            _JITTED.add(fn)
+    jit = numba.njit(cache=True, nogil=True, **OPTIONS)
+    out = {}
+    for name, fn in bound.items():
+        if fn not in _JITTED:         # an entry may also be called by another entry: make it callable from both
+            register_jitable(**OPTIONS)(fn)
+            _JITTED.add(fn)
+        out[name] = _Fast(jit(fn))
+    return out

@@ -1,0 +1,151 @@
+"""Parameters declared once, as data: name, type, unit, default, range, meaning, whether it may change mid-run.
+
+After generate_parameter_library's YAML (type, default_value, description, read_only, ``validation``), but plain
+Python and ROS-free: the core's validation (:class:`parasync_core.params.reader.Reader`), ``parasync-sim
+--check``, the nodes' rclpy descriptors (``parasync_ros.params``) and README's parameter tables
+(:func:`markdown_table`) are all derived from these declarations, so a value ``--check`` accepts is one a node
+accepts, and the other way round.
+
+Array sizes may be fixed (``size=2``), one value per joint (``size=JOINTS``; a scalar is broadcast) or free.
+Names may hold one placeholder ``<name>`` for families of keys (``faults.<name>.kind``).
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+REQUIRED = None                     # default of a parameter that must be given
+JOINTS = -1                         # size: one value per joint of the platform
+TYPES = ('double', 'integer', 'bool', 'string', 'double_array', 'integer_array', 'string_array')
+
+
+@dataclass(frozen=True)
+class Param:
+    """One declared parameter (SI units)."""
+
+    name: str
+    type: str
+    default: Any = REQUIRED
+    unit: str = ''
+    description: str = ''
+    low: float = -math.inf           # every number must be ≥ low (> low if ``open_low``)
+    high: float = math.inf           # … and ≤ high (< high if ``open_high``)
+    open_low: bool = False
+    open_high: bool = False
+    choices: tuple = ()              # allowed values of a string (or of each element of a string array)
+    size: int | None = None          # arrays: a fixed length, JOINTS, or None (any)
+    finite: bool = True              # numbers must be finite (inf allowed where a limit may be off)
+    runtime: bool = False            # may change while a run is going (only the active law's gains)
+    name_pattern: str = ''           # string values must match this regular expression (e.g. ROS names)
+
+    def __post_init__(self) -> None:
+        if self.type not in TYPES:
+            raise ValueError(f'{self.name}: unknown parameter type {self.type!r}')
+
+    @property
+    def is_array(self) -> bool:
+        return self.type.endswith('_array')
+
+    @property
+    def element(self) -> str:
+        return self.type[:-len('_array')] if self.is_array else self.type
+
+    @property
+    def is_pattern(self) -> bool:
+        return '<' in self.name
+
+    def matches(self, key: str) -> bool:
+        """Whether ``key`` is this parameter (a placeholder stands for one dot-free name)."""
+        return bool(re.fullmatch('[^.]+'.join(map(re.escape, re.split(r'<\w+>', self.name))), key))
+
+    def range_text(self) -> str:
+        """The numeric range as text, e.g. '> 0', '0 … 32' ('' if unbounded)."""
+        lo, hi = self.low, self.high
+        if lo == -math.inf and hi == math.inf:
+            return ''
+        if hi == math.inf:
+            return f"{'>' if self.open_low else '≥'} {_num(lo)}"
+        if lo == -math.inf:
+            return f"{'<' if self.open_high else '≤'} {_num(hi)}"
+        return f"{_num(lo)}{' (excl.)' if self.open_low else ''} … {_num(hi)}{' (excl.)' if self.open_high else ''}"
+
+    def expected(self) -> str:
+        """What a valid value is, for error messages."""
+        what = {'double': 'a finite number' if self.finite else 'a number', 'integer': 'an integer',
+                'bool': 'true or false', 'string': 'a string'}[self.element]
+        if self.choices:
+            what = 'one of ' + ', '.join(map(str, self.choices))
+        rng = self.range_text()
+        if rng:
+            what += f' {rng}'
+        if self.unit and self.unit != '1':
+            what += f' [{self.unit}]'
+        if self.is_array:
+            n = {None: 'a list of', JOINTS: 'one per joint:'}.get(self.size, f'{self.size} of')
+            return f'{n} {what}'.replace(' a finite number', ' finite numbers').replace(' an integer', ' integers')
+        return what
+
+    def with_default(self, default: Any) -> 'Param':
+        return replace(self, default=default)
+
+
+def _num(v: float) -> str:
+    return f'{v:g}' if not float(v).is_integer() or abs(v) >= 1e6 else str(int(v))
+
+
+@dataclass(frozen=True)
+class Declarations:
+    """Declared parameters by name (and families with a ``<name>`` placeholder)."""
+
+    params: dict[str, Param] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, *groups) -> 'Declarations':
+        out: dict[str, Param] = {}
+        for group in groups:
+            for p in (group.params.values() if isinstance(group, Declarations) else group):
+                out[p.name] = p
+        return cls(out)
+
+    def __add__(self, other) -> 'Declarations':
+        return Declarations.of(self, other)
+
+    def get(self, key: str) -> Param | None:
+        p = self.params.get(key)
+        if p is not None:
+            return p
+        return next((q for q in self.params.values() if q.is_pattern and q.matches(key)), None)
+
+    def __iter__(self):
+        return iter(self.params.values())
+
+    def with_defaults(self, defaults: dict[str, Any]) -> 'Declarations':
+        """The same declarations with some defaults replaced (a platform's own values of generic keys)."""
+        unknown = set(defaults) - set(self.params)
+        if unknown:
+            raise KeyError(f'defaults for undeclared parameters {sorted(unknown)}')
+        return Declarations({k: p.with_default(defaults[k]) if k in defaults else p for k, p in self.params.items()})
+
+
+def markdown_table(decls, joints: int | None = None) -> str:
+    """README's parameter table of ``decls``: key, type, default, unit, range, meaning."""
+    rows = ['| key | type | default | unit | range | meaning |', '|---|---|---|---|---|---|']
+    for p in decls:
+        default = 'required' if p.default is REQUIRED else _text(p.default)
+        size = {None: '[]', JOINTS: '[n]'}.get(p.size, f'[{p.size}]') if p.is_array else ''
+        rng = ', '.join(filter(None, [p.range_text(), ' | '.join(map(str, p.choices))]))
+        meaning = p.description + (' (runtime-tunable)' if p.runtime else '')
+        rows.append(f'| `{p.name}` | {p.element}{size} | {default} | {p.unit} | {rng} | {meaning} |')
+    return '\n'.join(rows)
+
+
+def _text(v: Any) -> str:
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, float):
+        return 'inf' if v == math.inf else ('−inf' if v == -math.inf else f'{v:g}')
+    if isinstance(v, (list, tuple)):
+        return '[' + ', '.join(_text(x) for x in v) + ']'
+    return f'`{v}`' if isinstance(v, str) and v else (str(v) if v != '' else "''")

@@ -1,0 +1,27 @@
+"""The drive train of one joint, for every platform: amplifier, gear, friction.
+
+    effort  = r · clip(k u, ±τ_max)               amplifier in torque/force mode, then the gear (r = 1: direct drive)
+    resist  = c_v q̇ + F_c tanh(q̇ / v_s)           viscous + smooth Coulomb friction, opposing the motion
+
+Units per platform: the TAPMP's linear motors take forces directly (k = κ [N per command unit], r = 1, effort and
+friction in N at the motor); the Par4's MR-JE amplifiers take volts (k = k_V [N·m/V] at the motor, r = 25, effort
+and friction in N·m at the arm). The parameters come from :class:`parasync_core.sim.plant.PlantParams`.
+"""
+from __future__ import annotations
+
+from ..kernels import clip, kernel, tanh
+
+
+@kernel
+def amplifier(u: float, i: int, p) -> float:
+    """Effort of joint ``i`` [N or N·m at the joint] for the amplifier input ``u`` [command units]."""
+    return p.ratio[i] * clip(p.gain[i] * u, -p.limit[i], p.limit[i])
+
+
+@kernel
+def friction(qd: float, i: int, p) -> float:
+    """Friction of joint ``i`` at joint rate ``qd``, opposing it [N or N·m]; the tanh is skipped where F_c = 0."""
+    r = p.viscous[i] * qd
+    if p.coulomb[i] != 0.0:
+        r = r + p.coulomb[i] * tanh(qd / p.coulomb_velocity)
+    return r

@@ -1,0 +1,122 @@
+"""The stand-in for the rig: any platform's equations of motion behind the cabinet's amplifiers and encoders.
+
+One servo tick k (period Ts), for every platform:
+
+1. :func:`measure`: the encoders report q_k = LSB · rint((IK(x(t_k)) + σ z_k) / LSB) (z_k standard normal; σ = 0:
+   no noise; LSB = 0: ideal encoder);
+2. the controller answers with command u_k (command units);
+3. :func:`transition`: joint i's amplifier gets the command of d_i ticks ago (computation / transport delay,
+   zero before the first command arrives), :func:`~parasync_core.sim.actuation.amplifier` turns it into an effort,
+   the cabinet's :class:`Drive` scales it (efficiency α, 001 eq. 9), zeroes it (disabled amplifiers, coasting or
+   braking) or adds an external load, and RK4 integrates the platform's equations of motion (the ``derivative``
+   slot) over [t_k, t_(k+1)] in ``substeps`` equal steps with the efforts held (zero-order hold). A state that
+   is no longer finite (a diverged run) stays as it is; the analysis flags it.
+
+Parameters (:func:`plant_params`) and state (:func:`new_state`) are structs (:mod:`parasync_core.structs`) that
+the kernels read and update in place (both engines, :mod:`parasync_core.kernels`); randomness only through the
+normals handed to :func:`measure` (:class:`NoiseStream`).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..kernels import all_finite, kernel, rint
+from ..structs import MAX_DELAY, Struct
+from .actuation import amplifier
+from .integrators import rk4
+from .slots import joint_positions
+
+
+def plant_params(body: Struct, servo_period: float, substeps: int, delay, gain, limit, ratio, viscous, coulomb,
+                 coulomb_velocity: float, lsb: float, noise_std: float) -> Struct:
+    """What the kernels read of a plant (SI; vectors one value per joint):
+
+    body              the platform's rigid body and geometry (its own struct)
+    servo_period      Ts [s];  substeps: RK4 steps per servo period
+    delay             d_i, ticks between a command and its application (0 … MAX_DELAY)
+    gain, limit       amplifier gain k [effort at the motor per command unit] and saturation τ_max
+    ratio             gear ratio r (effort at the joint per effort at the motor; 1: direct drive)
+    viscous, coulomb  c_v [N·s/m or N·m·s/rad], F_c [N or N·m];  coulomb_velocity: v_s [m/s or rad/s]
+    lsb, noise_std    encoder resolution at the joint (0: ideal) and σ of the noise before quantization
+    """
+    f8 = lambda v: np.asarray(v, dtype=float)  # noqa: E731
+    return Struct('PlantParams', body=body, servo_period=float(servo_period), substeps=int(substeps),
+                  delay=np.asarray(delay, dtype=np.int64), gain=f8(gain), limit=f8(limit), ratio=f8(ratio),
+                  viscous=f8(viscous), coulomb=f8(coulomb), coulomb_velocity=float(coulomb_velocity),
+                  lsb=float(lsb), noise_std=float(noise_std))
+
+
+def new_drive(n: int) -> Struct:
+    """What the cabinet's amplifiers do over one period: ``flags`` = (enabled, braking) as 0/1 — disabled
+    amplifiers produce no effort, and with braking the windings are shorted (−``damping`` q̇ per joint);
+    ``efficiency`` α scales the effort produced; ``load`` is an external effort (not part of the output)."""
+    return Struct('Drive', flags=np.array([1.0, 0.0]), efficiency=np.ones(n), load=np.zeros(n),
+                  damping=np.zeros(n))
+
+
+def new_state(p: Struct, x0, xd0, workspace: int) -> Struct:
+    """A plant at pose ``x0`` moving at ``xd0``; nothing applied, no command yet:
+
+    y         (2m,) pose and rate            hist      (MAX_DELAY + 1, n) the last commands, written at head
+    counters  (head of hist, tick k)         applied   (n,) the amplifier output over the last period
+    effort    (n,) what is integrated        damping   (n,) braking damping this period
+    stages    (5, 2m) RK4 scratch            ws        the platform's scratch
+    """
+    x0, xd0 = np.asarray(x0, dtype=float), np.asarray(xd0, dtype=float)
+    n, m = len(p.gain), len(x0)
+    return Struct('PlantState', y=np.concatenate([x0, xd0]), hist=np.zeros((MAX_DELAY + 1, n)),
+                  counters=np.zeros(2, dtype=np.int64), applied=np.zeros(n), effort=np.zeros(n),
+                  damping=np.zeros(n), stages=np.zeros((5, 2 * m)), ws=np.zeros(max(workspace, 1)))
+
+
+@kernel
+def measure(ps, p, z, q) -> None:
+    """q ← the encoder reading of the joints [m or rad]: IK of the true pose, plus σ z, quantized to the LSB."""
+    joint_positions(ps.y, p.body, q)
+    n = len(q)
+    if p.noise_std > 0.0:
+        for i in range(n):
+            q[i] = q[i] + (0.0 + p.noise_std * z[i])
+    if p.lsb > 0.0:
+        for i in range(n):
+            q[i] = p.lsb * rint(q[i] / p.lsb)
+
+
+@kernel
+def transition(ps, p, u, drive) -> None:
+    """Advance one servo period with this tick's command ``u`` (joint i applies the one of d_i ticks ago)."""
+    n = len(u)
+    depth = ps.hist.shape[0]
+    head = ps.counters[0]
+    for i in range(n):
+        ps.hist[head, i] = u[i]
+    enabled = drive.flags[0] != 0.0
+    braking = drive.flags[1] != 0.0
+    for i in range(n):
+        effort = 0.0
+        if enabled:
+            effort = drive.efficiency[i] * amplifier(ps.hist[(head + depth - p.delay[i]) % depth, i], i, p)
+        ps.applied[i] = effort
+        ps.effort[i] = effort + drive.load[i]
+        ps.damping[i] = drive.damping[i] if braking else 0.0
+    ps.counters[0] = (head + 1) % depth
+    ps.counters[1] = ps.counters[1] + 1
+    if all_finite(ps.y):
+        rk4(ps, p, p.substeps, p.servo_period / p.substeps)
+
+
+class NoiseStream:
+    """The plant's standard normals, tick by tick: ``width`` per tick (the encoder noise, then the cabinet's noise
+    bursts), drawn from ``numpy.random.default_rng(seed)``. Drawing N ticks at once (:meth:`block`) gives exactly
+    the values of N successive :meth:`tick` calls, so the in-process runner and the plant node see the same
+    noise."""
+
+    def __init__(self, seed: int, width: int) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.width = width
+
+    def tick(self) -> np.ndarray:
+        return self.rng.standard_normal(self.width) if self.width else np.zeros(0)
+
+    def block(self, ticks: int) -> np.ndarray:
+        return self.rng.standard_normal((ticks, self.width)) if self.width else np.zeros((ticks, 0))
