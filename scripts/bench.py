@@ -148,11 +148,13 @@ def analysis(ticks: int, tmp: Path) -> tuple[float, int]:
     from parasync_record import analysis as an
     from parasync_record.export import write_timeseries_bag
     from parasync_record import bag_reader
-    t = np.arange(ticks) * 1e-4
-    x = np.stack([0.01 * np.sin(t), 0.01 * np.cos(t) - 0.01, 0.05 * np.sin(t)], -1)
-    from parasync_core.tapmp.kinematics import joint_reference
-    q, qd, qdd = joint_reference(x, x * 0, x * 0, 0.09)
-    ts = TimeSeries(t, q + 1e-6, q, qd, qdd, x, x * 0, x * 0, q * 0, q * 0, x, {'L1': 0.09, 'servo_period': 1e-4})
+    import dataclasses
+    from parasync_core.setups import load_run
+    from parasync_core.sim.reference import reference_arrays
+    cfg = load_run([str(ROOT / 'config' / 'tapmp_sim.yaml'), str(ROOT / 'config' / 'laws' / 'sc_dc.yaml')])
+    r = reference_arrays(dataclasses.replace(cfg.reference, ticks=ticks), 'numba')
+    ts = TimeSeries(r.t, r.q + 1e-6, r.q, r.qd, r.qdd, r.x, r.xd, r.xdd, r.q * 0, r.q * 0, r.x,
+                    {'rig': {'L1': 0.09}, 'platform': cfg.plant.platform.name, 'servo_period': 1e-4})
     bag = tmp / 'big.mcap'
     write_timeseries_bag(ts, bag, 'sc_dc', chunk_size=500)
     n = sum(bag_reader.topic_counts(bag).values())

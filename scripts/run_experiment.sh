@@ -38,7 +38,7 @@ rundir=$(dirname "$bag"); name=$(basename "$bag" .mcap)
 # 2. How to start the graph (graph.deployment, graph.cpu_affinity; README "Speed"): validated by the nodes' own
 #    reader, so a bad value stops here with the key named.
 read -r deployment affinity servo_cpus other_cpus < <("$venv/bin/python" -c 'import os, sys
-from parasync_core.config import ConfigError, load_param_files
+from parasync_core.params.reader import ConfigError, load_param_files
 from parasync_ros.graph import GraphOptions
 try:
     g = GraphOptions.read(load_param_files(sys.argv[1:])["plant"])

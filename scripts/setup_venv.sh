@@ -38,13 +38,7 @@ if [ ${#pkgs[@]} -gt 0 ]; then
   fi
   rm -f "$log"
 fi
-# Compile the nodes' numba kernels now (≈ 7 s once per fresh venv; numba caches them next to the installed module
-# and the cache survives the reinstall above), so that no node compiles during the graph's start-up handshake.
-"$venv/bin/python" - "$root/config/tapmp_sim.yaml" <<'PY'
-import sys
-from parasync_core.config import load_run
-from parasync_core.fast.tapmp_engine import make_controller_stepper, make_stepper
-cfg = load_run(sys.argv[1:])
-make_stepper(cfg.plant.params)
-make_controller_stepper(cfg.controller)
-PY
+# Compile the kernels of the default experiments now (once per fresh venv; numba caches them next to the installed
+# modules and the cache survives the reinstall above), so that no node compiles during the graph's start-up.
+"$venv/bin/python" -m parasync_core.precompile "$root/config/tapmp_sim.yaml:apd_dc,sc_dc" \
+  "$root/config/par4_sim.yaml:pd,spd,spd_tde"

@@ -18,7 +18,6 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'parasync-sim = parasync_core.cli:main',
             'parasync-bench = parasync_core.bench:main',
         ],
     },

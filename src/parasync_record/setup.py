@@ -21,6 +21,7 @@ setup(
         'console_scripts': [
             'recorder_node = parasync_record.recorder_node:main',
             'parasync-analyze = parasync_record.analyze:main',
+            'parasync-sim = parasync_record.sim_cli:main',
         ],
     },
 )

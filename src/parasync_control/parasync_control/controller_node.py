@@ -1,8 +1,9 @@
 """The controller node: one of the synchronization laws (SC–DC, APD–DC, …) between encoders and amplifiers.
 
 Per /joint_states message for tick k it looks up the reference for tick k in its buffer (streamed ahead by the
-trajectory node), runs ``Controller.step`` of parasync_core — the very object the in-process runner uses, or with
-``engine: numba`` its compiled twin (equal bit for bit) — and publishes the command on /joint_commands stamped t_k.
+trajectory node), runs ``Controller.step`` of parasync_core — the law's kernels the in-process runner runs, on
+``controller.engine`` (numpy or numba: the same numbers) — and publishes the command on /joint_commands stamped
+t_k.
 A tick whose reference has not arrived is held until it does (never acted on without one). It stops when the plant
 announces ``run_complete``.
 """
@@ -16,14 +17,14 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from parasync_core import topics
-from parasync_core.config import ConfigError, Flat, build_controller, controller_from
+from parasync_core.control.controller import Controller
+from parasync_core.params.reader import ConfigError, Flat
 from parasync_core.refbuffer import ReferenceBuffer
-from parasync_core.schema import runtime_tunable
+from parasync_core.setups import controller_from, declarations
 from parasync_ros import graph, params, wire
 from parasync_ros.stamps import tick_of_ns
 
 NAME = 'controller'
-NEEDS_TASK = ('apd_dc', 'sc_dc')   # laws with model-based dynamics compensation use x_d, ẋ_d, ẍ_d
 
 
 class ControllerNode(graph.GraphNode):
@@ -33,13 +34,14 @@ class ControllerNode(graph.GraphNode):
         opts = graph.GraphOptions.read(flat)
         self.with_recorder, self.timeout = opts.recorder, opts.timeout
         self.setup = controller_from(flat)
-        self.controller = self.build(self.setup)
+        self.controller = Controller(self.setup)   # the law's kernels on controller.engine (compiled here, or loaded)
         self.flat = flat
         self.retuned: tuple[dict, object] | None = None
-        params.redeclare_described(self, flat, lambda key: runtime_tunable(key, self.setup.law))
+        decls = declarations(NAME, self.setup.platform)
+        params.redeclare_described(self, flat, decls, lambda key: self.tunable(decls, key))
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.tick_ns = topics.tick_ns(self.setup.servo_period)
-        self.need_task = self.setup.law in NEEDS_TASK
+        self.need_task = self.setup.law.needs_task
         self.buffer = ReferenceBuffer()
         self.measurements: dict[int, np.ndarray] = {}
         self.next_tick = 0
@@ -51,21 +53,17 @@ class ControllerNode(graph.GraphNode):
             self.subscribe(JointTrajectory, topic, lambda m, s=space: self.on_reference(m, s), raw=True)
         self.start_loop(opts.wait)
 
-    @staticmethod
-    def build(setup):
-        """The law of ``setup``: ``build_controller`` (engine numpy) or its compiled twin, equal bit for bit (engine
-        numba, ``fast.tapmp_engine.make_controller_stepper``; compiled or loaded from numba's cache here)."""
-        if setup.engine == 'numba':
-            from parasync_core.fast.tapmp_engine import make_controller_stepper
-            return make_controller_stepper(setup)
-        return build_controller(setup)
+    def tunable(self, decls, key: str) -> bool:
+        """Only the active law's gains may change during a run (their declarations say ``runtime``)."""
+        p = decls.get(key)
+        return bool(p and p.runtime and key.startswith(f'gains.{self.setup.law.name}.'))
 
     def on_set_parameters(self, changes) -> SetParametersResult:
         """Validate a gain change with the same builders as start-up; apply it from the next tick on."""
         values = {**self.flat.values, **{p.name: params.plain(p.value) for p in changes}}
         flat = Flat(self.flat.node, values, {**self.flat.origin, **{p.name: '<set_parameters>' for p in changes}})
         try:
-            new = self.build(controller_from(flat))
+            new = Controller(controller_from(flat))
         except (ConfigError, ValueError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         self.flat = flat
@@ -119,9 +117,10 @@ class ControllerNode(graph.GraphNode):
         self.wait_for_subscribers({topics.JOINT_COMMANDS: self.cmd_pub}, 1 + self.with_recorder)
         self.wait_for_publishers([topics.JOINT_STATES])
         self.spin_until(lambda: self.buffer.get(0, self.need_task) is not None, 'the reference for tick 0')
-        self.event('ready', law=self.setup.law)
-        self.event('controller_info', law=self.setup.law, servo_period=self.setup.servo_period,
-                   command_limit=self.setup.command_limit, sources=params.params_files(sys.argv))
+        self.event('ready', law=self.setup.law.name)
+        self.event('controller_info', law=self.setup.law.name, servo_period=self.setup.servo_period,
+                   command_limit=self.setup.command_limit, tde_condition=self.setup.tde_condition,
+                   sources=params.params_files(sys.argv))
 
     def done(self) -> bool:
         return self.seen('run_complete', 'plant') or self.lost is not None

@@ -3,12 +3,12 @@
     parasync-bench [CONFIG.yaml ...] [--seconds 0.5] [--fast-seconds 2.5] [--batch 16] [--workers N]
 
 For each law (plant with all its configured non-idealities, controller, reference, cabinet) it prints, all
-measured in this run: the reference path's µs per tick (``runner.run``, ``--seconds`` simulated), the numba
-engine's µs per tick (``runner.run(engine='numba')``, ``--fast-seconds`` simulated, best of ``--repeat``, first
-call timed apart as compile/cache load) with the speed-up ratio and the real-time factor, whether the two paths
-agree bit for bit on the ticks both ran, and the aggregate simulated seconds per wall second of a batch of
-``--batch`` configurations (a ±20 % sweep of the first feedback gain, ``parasync_core.fast.batch``) with its
-ratio to the single fast run. A benchmark, not a test: nothing here asserts a speed. The machine's load average
+measured in this run: the reference path's µs per tick (``runner.run``: the kernels in CPython, ``--seconds``
+simulated), the compiled engine's µs per tick (``runner.run(engine='numba')``, ``--fast-seconds`` simulated,
+best of ``--repeat``, first call timed apart as compile/cache load) with the speed-up ratio and the real-time
+factor, whether the two paths agree bit for bit on the ticks both ran, and the aggregate simulated seconds per
+wall second of a batch of ``--batch`` configurations (a ±20 % sweep of the first gain,
+``parasync_core.sim.batch``) with its ratio to the single fast run. A benchmark, not a test: nothing here asserts a speed. The machine's load average
 is printed too: on a shared machine every figure depends on it.
 """
 from __future__ import annotations
@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import runner
-from .config import RunConfig, load_run
+from .setups import RunConfig, load_run
+from .sim import batch, runner
 
 DEFAULT = 'config/tapmp_sim.yaml'
 FIELDS = ('q_meas', 'command', 'applied', 'x_true')
@@ -52,12 +52,12 @@ def timed(fn, repeat: int = 1) -> tuple[float, object, float]:
 
 def sweep(cfg: RunConfig, n: int) -> list[RunConfig]:
     """``n`` variants of ``cfg`` with the first gain of its law scaled over 0.8 … 1.2 (a sweep's typical batch)."""
-    gains = cfg.controller.parts['gains']
-    key = next(iter(gains))
+    values = cfg.controller.values
+    key = next(iter(values))
     out = []
     for s in np.linspace(0.8, 1.2, n) if n > 1 else [1.0]:
-        parts = {**cfg.controller.parts, 'gains': {**gains, key: gains[key] * s}}
-        out.append(dataclasses.replace(cfg, controller=dataclasses.replace(cfg.controller, parts=parts)))
+        scaled = {**values, key: tuple(v * s for v in values[key])}
+        out.append(dataclasses.replace(cfg, controller=cfg.controller.with_gains(scaled)))
     return out
 
 
@@ -75,8 +75,7 @@ def measure(paths: list[str], law: str, seconds: float, engine: str = 'numpy') -
 def measure_batch(paths: list[str], law: str, seconds: float, size: int = 16,
                   workers: int | None = None) -> tuple[float, int]:
     """(aggregate simulated seconds per wall second, threads) of a batch of ``size`` runs of ``seconds``
-    (a ±20 % sweep of the law's first gain, parasync_core.fast.batch), best of three after a warm-up."""
-    from .fast import batch
+    (a ±20 % sweep of the law's first gain, parasync_core.sim.batch), best of three after a warm-up."""
     cfgs = sweep(with_law(paths, law, seconds), size)
     n = min(workers or batch.default_workers(), len(cfgs))
     batch.run_batch(cfgs[:1], workers=1)
@@ -103,12 +102,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f'{law}: reference (numpy)  {ref_us:9.1f} µs/tick  ({a.seconds / ref_wall:7.3f}× real time, '
               f'{a.seconds} s simulated)')
         fast_cfg = with_law(paths, law, a.fast_seconds)
-        from .fast.tapmp_engine import UnsupportedConfig, check_supported
-        try:
-            check_supported(fast_cfg)
-        except UnsupportedConfig as exc:
-            print(f'{law}: fast (numba)       not available: {exc}')
-            continue
         first, _, _ = timed(lambda: runner.run(fast_cfg, engine='numba'))
         fast_wall, fast_ts, _ = timed(lambda: runner.run(fast_cfg, engine='numba'), a.repeat)
         fast_us = fast_wall / fast_cfg.plant.ticks * 1e6
@@ -116,13 +109,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f'{law}: fast (numba)       {fast_us:9.3f} µs/tick  ({rtf:7.1f}× real time, {a.fast_seconds} s '
               f'simulated, best of {a.repeat}; first call {first:.2f} s incl. compile/cache load)')
         print(f'{law}: speed-up {ref_us / fast_us:8.1f}×   real time factor {rtf:.1f} at Ts = '
-              f'{fast_cfg.plant.params.servo_period:g} s')
+              f'{fast_cfg.plant.servo_period:g} s')
         n = min(ref_cfg.plant.ticks, fast_cfg.plant.ticks)
         same = all(np.array_equal(getattr(ref_ts, f)[:n], getattr(fast_ts, f)[:n]) for f in FIELDS)
         print(f'{law}: fast = reference on the {n} ticks both ran: '
-              + ('bit for bit' if same else 'DIFFERENT (see tapmp_engine.exactness_report())'))
+              + ('bit for bit' if same else 'DIFFERENT'))
         if a.batch > 0:
-            from .fast import batch
             cfgs = sweep(fast_cfg, a.batch)
             workers = min(a.workers or batch.default_workers(), len(cfgs))
             wall, _, cpu = timed(lambda: batch.run_batch(cfgs, workers=workers), a.repeat)

@@ -1,8 +1,9 @@
 """Error statistics in the layout of 000 Tables 1–3 and 001 Tables 3–8, from time-series arrays only.
 
 Inputs are primary data: the joint reference q_d(t_k) that was commanded to be tracked and the encoder
-readings q(t_k). Task-space errors compare x_d(t_k) with FK(q(t_k)) (the platform pose the encoders imply).
-STD uses N − 1 in the denominator (MATLAB's ``std``, as the papers' tables were most likely made).
+readings q(t_k); task-space errors x_d(t_k) − FK(q(t_k)) come from the run's platform
+(``Platform.task_errors``). STD uses N − 1 in the denominator (MATLAB's ``std``, as the papers' tables were most
+likely made).
 """
 from __future__ import annotations
 
@@ -11,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .control.errors import synchronization_error
-from .tapmp import kinematics as kin
 
 
 def std(a: np.ndarray) -> np.ndarray:
@@ -41,23 +41,14 @@ class ErrorSeries:
     t: np.ndarray
     tracking: np.ndarray         # e = q_d − q, (N, n)
     synchronization: np.ndarray  # e_s, ring order, (N, n)
-    task: np.ndarray | None      # x_d − FK(q), (N, 3) for the TAPMP
+    task: np.ndarray | None      # x_d − FK(q), (N, m), where the platform reports task errors
 
 
-def error_series(t: np.ndarray, q_ref: np.ndarray, q_meas: np.ndarray, x_ref: np.ndarray | None = None,
-                 L1: float | None = None) -> ErrorSeries:
-    """Tracking (eq. 15), synchronization (eq. 18) and, given x_ref and L1, task-space errors.
-
-    Where the encoder readings admit no pose (a diverged run: |√3 (2 q2 − q1 − q3)| > 2 L1 in eq. 1) the task
-    error is NaN, silently here; the analysis flags such runs as diverged.
-    """
+def error_series(t: np.ndarray, q_ref: np.ndarray, q_meas: np.ndarray, task: np.ndarray | None = None
+                 ) -> ErrorSeries:
+    """Tracking (000 eq. 15), synchronization (eq. 18) and, where the platform reports them, task-space errors."""
     e = np.asarray(q_ref) - np.asarray(q_meas)
-    if x_ref is None:
-        task = None
-    else:
-        with np.errstate(invalid='ignore'):
-            task = np.asarray(x_ref) - kin.forward(q_meas, L1)
-    return ErrorSeries(np.asarray(t), e, synchronization_error(e), task)
+    return ErrorSeries(np.asarray(t), e, synchronization_error(e), None if task is None else np.asarray(task))
 
 
 def summary(err: ErrorSeries) -> dict[str, dict[str, list[float]]]:
@@ -69,18 +60,15 @@ def summary(err: ErrorSeries) -> dict[str, dict[str, list[float]]]:
             for g, a in groups.items()}
 
 
-#: |e| beyond which a run counts as diverged, per platform (SI: 1 mm on the TAPMP, 5° on the Par4)
-DIVERGENCE = {'tapmp': 1e-3, 'par4': float(np.deg2rad(5.0))}
-
-
-def health(tracking: np.ndarray, command: np.ndarray, command_limit: list | None, platform: str) -> dict:
-    """Whether a run stayed sane, never silently: ``diverged`` (a non-finite error, or |e| above
-    :data:`DIVERGENCE` anywhere), ``max_abs_error`` per joint [SI], ``saturation`` per joint = fraction of ticks
-    whose command sits at the controller's limit (None limits: unknown, NaN fractions), ``saturation_total``."""
+def health(tracking: np.ndarray, command: np.ndarray, command_limit: list | None, divergence: float) -> dict:
+    """Whether a run stayed sane, never silently: ``diverged`` (a non-finite error, or |e| above the platform's
+    ``divergence`` level [SI] anywhere), ``max_abs_error`` per joint [SI], ``saturation`` per joint = fraction of
+    ticks whose command sits at the controller's limit (None limits: unknown, NaN fractions),
+    ``saturation_total``."""
     e, u = np.asarray(tracking, dtype=float), np.asarray(command, dtype=float)
     with np.errstate(invalid='ignore'):
         worst = np.max(np.where(np.isfinite(e), np.abs(e), np.inf), axis=0) if e.size else np.zeros(e.shape[1:])
-    diverged = bool(np.any(worst > DIVERGENCE.get(platform, np.inf)))
+    diverged = bool(np.any(worst > divergence))
     if command_limit is None:
         sat = np.full(u.shape[1:], np.nan)
     else:

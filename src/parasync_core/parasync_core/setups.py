@@ -260,11 +260,16 @@ class ControllerSetup:
 
     platform: Platform
     law: Law
-    gains: Struct             # parasync_core.control.controller.law_gains
+    values: dict              # the law's gains as given: name → one value per joint
+    gains: Struct             # what the kernels read (parasync_core.control.controller.law_gains)
     model: Struct             # the platform's nominal model of the rig
     servo_period: float
     engine: str = 'numpy'
     tde_condition: float | None = None     # 001 eq. 25's worst ‖I − M⁻¹M̄‖₂ along the path (TDE laws)
+
+    def with_gains(self, values: dict) -> 'ControllerSetup':
+        """The same controller with other gains of its law (the eq. 25 check is the caller's)."""
+        return replace(self, values=dict(values), gains=self.law.gains_of(values, self.gains.limit))
 
     @property
     def n_joints(self) -> int:
@@ -297,8 +302,8 @@ def controller_from(flat: Flat) -> ControllerSetup:
     model = platform.model(r)
     path = platform.path(r)
     tde = check_tde(r, law, values, model, platform, path) if law.time_delay else None
-    setup = ControllerSetup(platform, law, law.gains_of(values, r('command_limit')), model, r('servo_period'),
-                            r('engine'), tde)
+    setup = ControllerSetup(platform, law, values, law.gains_of(values, r('command_limit')), model,
+                            r('servo_period'), r('engine'), tde)
     r.check_unknown()
     return setup
 

@@ -5,6 +5,7 @@ kernel costs nothing whatever its size (a NamedTuple of arrays is passed field b
 call, measured) — and, for CPython, a NamedTuple of views of the very same memory (attribute access on a numpy
 record costs ≈ 1 µs). Kernels read ``s.field`` and ``s.field[i]`` in both. Array fields are views into the
 struct's memory; scalar fields are for parameters (read-only by convention: a kernel never writes them).
+Python calls an entry kernel with :meth:`Struct.handle`; the entry takes ``h[0]`` and hands the struct on.
 
 Sizes are part of a struct's type, so buffers whose size depends on the configuration are given fixed maxima
 (:data:`MAX_DELAY`, …): one compiled kernel per platform and law, whatever the configuration.
@@ -51,9 +52,11 @@ class Struct:
         """The nested struct ``name``, sharing this one's memory."""
         return Struct.over(name, self.buffer[name])
 
-    def arg(self, engine: str):
-        """What a kernel of ``engine`` gets: the record (numba) or the NamedTuple of views (CPython)."""
-        return self.record if engine == 'numba' else self.view
+    def handle(self, engine: str):
+        """What an entry kernel of ``engine`` is called with, ``h``, such that ``h[0]`` is the struct: the buffer of
+        one element (numba: unboxing it costs ≈ 0.4 µs, a numpy record scalar ≈ 2 µs, measured) or a 1-tuple of
+        the NamedTuple of views (CPython)."""
+        return self.buffer if engine == 'numba' else (self.view,)
 
     def __getattr__(self, name: str) -> Any:
         if name in ('view', 'names', 'buffer', 'record', 'dtype', 'name'):

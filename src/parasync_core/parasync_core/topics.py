@@ -13,7 +13,8 @@ Stamps: tick k is at t_k = k · Ts, carried as integer nanoseconds k · round(Ts
                                                   header.stamp = t_k of the measurement it answers
 /reference/joint   trajectory_msgs/msg/JointTrajectory  trajectory, chunks streamed ahead: header.stamp = t of
 /reference/task    trajectory_msgs/msg/JointTrajectory  the first point, point j at time_from_start = j · Ts,
-                                                  positions/velocities/accelerations (joint q1… / task X, Z, B)
+                                                  positions/velocities/accelerations (joint q1… / the
+                                                  platform's task axes, Platform.task_axes)
 /parasync/events   std_msgs/msg/String            every node, JSON objects {"event": …, "node": …, …}
 /diagnostics       diagnostic_msgs/msg/DiagnosticArray  plant, every graph.diagnostics_every ticks: servo loop,
                                                   amplifiers, following error, active faults
@@ -39,10 +40,6 @@ TYPES: dict[str, str] = {
     EVENTS: 'std_msgs/msg/String',
     DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
 }
-
-TASK_AXES = ('X', 'Z', 'B')
-#: task coordinates per platform, the joint names of /reference/task (Par4: pose P = (X, Y, Z, θ), 001 eq. 4)
-TASK_AXES_OF = {'tapmp': TASK_AXES, 'par4': ('X', 'Y', 'Z', 'theta')}
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
-"""The plant node: the stand-in for the PMAC cabinet and the TAPMP it drives.
+"""The plant node: the stand-in for the cabinet (PMAC, STM32) and the robot it drives.
 
-Per servo tick k at sim time t_k = k Ts (``parasync_core``: ``plant.measure``, ``cabinet.read``,
-``cabinet.drive``, ``plant.transition`` — the in-process runner's sequence):
+Per servo tick k at sim time t_k = k Ts (``parasync_core.sim``: the plant's ``measure``, the cabinet's ``read``
+and ``drive``, the plant's ``transition`` — the in-process runner's kernels, in its order):
   1. read the encoders through the cabinet (encoder faults, following-error and soft-limit checks);
   2. publish /clock (every ``graph.clock_every`` ticks) and /joint_states (reading, backward-difference
      velocity, the force applied over the last period);
@@ -25,13 +25,13 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from parasync_core import plant as pl
 from parasync_core import topics
-from parasync_core.cabinet import Cabinet
-from parasync_core.config import plant_from
 from parasync_core.refbuffer import ReferenceBuffer
-from parasync_core.runner import start_state
 from parasync_core.servo_stats import ServoStats
+from parasync_core.setups import declarations, plant_from
+from parasync_core.sim.plant import NoiseStream
+from parasync_core.sim.runner import noise_width
+from parasync_core.sim.servo import Rig
 from parasync_ros import graph, params, wire
 from parasync_ros.stamps import tick_of_ns, time_msg
 
@@ -44,17 +44,18 @@ class PlantNode(graph.GraphNode):
         super().__init__(NAME)
         flat = params.flat_from_node(self, sys.argv)
         self.setup = plant_from(flat)
-        params.redeclare_described(self, flat, lambda key: False)
+        self.platform = self.setup.platform
+        params.redeclare_described(self, flat, declarations(NAME, self.platform), lambda key: False)
         self.g = graph.GraphOptions.read(flat)
         self.timeout = self.g.timeout
-        self.p = self.setup.params
-        self.tick_ns = topics.tick_ns(self.p.servo_period)
-        self.names = topics.joint_names(self.p.n_joints)
-        self.rng = np.random.default_rng(self.setup.seed)
-        self.state = start_state(self.setup)
-        self.transition = self.make_transition()
-        self.cabinet = Cabinet(self.setup.safety, self.p.n_joints, self.p.servo_period, self.p.encoder_lsb)
-        self.stats = ServoStats(self.p.servo_period)
+        self.ts = self.setup.servo_period
+        self.tick_ns = topics.tick_ns(self.ts)
+        self.names = topics.joint_names(self.setup.n_joints)
+        self.widths = noise_width(self.setup)
+        self.noise = NoiseStream(self.setup.seed, sum(self.widths))
+        self.rig = Rig(self.setup)          # the per-tick kernels on plant.engine (compiled here, or loaded)
+        self.cabinet = self.rig.cabinet
+        self.stats = ServoStats(self.ts)
         self.requests: list[tuple[str, str | None]] = []
         self.sent_events = 0
         self.command: dict[int, np.ndarray] = {}
@@ -70,14 +71,6 @@ class PlantNode(graph.GraphNode):
         for f in self.setup.safety.faults:
             self.create_service(Trigger, f'~/fault/{f.name}', lambda req, res, n=f.name: self.request(res, 'fault', n))
         self.start_loop(self.g.wait)
-
-    def make_transition(self):
-        """(state, command, drive) → next state: ``plant.transition`` (engine numpy) or its compiled twin, equal bit
-        for bit (engine numba, ``fast.tapmp_engine.make_stepper``; compiled or loaded from numba's cache here)."""
-        if self.setup.engine == 'numba':
-            from parasync_core.fast.tapmp_engine import make_stepper
-            return make_stepper(self.p)
-        return lambda state, command, drive=None: pl.transition(state, command, self.p, drive)
 
     # -- callbacks (serialized messages: parasync_ros.wire) ------------------------------------------------
     def on_command(self, data: bytes) -> None:
@@ -119,8 +112,8 @@ class PlantNode(graph.GraphNode):
         if k % self.g.clock_every == 0 or k == self.setup.ticks:
             self.clock_pub.publish(Clock(clock=stamp))
             self.count(topics.CLOCK)
-        velocity = (q - q_prev) / self.p.servo_period if q_prev is not None else [0.0] * len(q)
-        self.js_pub.publish(self.js_codec.encode(k * self.tick_ns, q, velocity, self.state.applied))
+        velocity = (q - q_prev) / self.ts if q_prev is not None else [0.0] * len(q)
+        self.js_pub.publish(self.js_codec.encode(k * self.tick_ns, q, velocity, self.rig.plant.state.applied))
         self.count(topics.JOINT_STATES)
 
     def publish_events(self) -> None:
@@ -134,16 +127,16 @@ class PlantNode(graph.GraphNode):
         ok, warn, err = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
         msg = DiagnosticArray(status=[
             DiagnosticStatus(level=warn if servo['overruns'] or servo['missed_commands'] else ok,
-                             name='parasync/plant: servo loop', hardware_id='tapmp',
+                             name='parasync/plant: servo loop', hardware_id=self.platform.name,
                              message=f'{self.g.mode}, tick {k}', values=kv({'tick': k, **servo})),
             DiagnosticStatus(level=ok if st['enabled'] else err, name='parasync/plant: amplifiers',
-                             hardware_id='tapmp', message='enabled' if st['enabled'] else f"disabled: {st['trip']}",
+                             hardware_id=self.platform.name, message='enabled' if st['enabled'] else f"disabled: {st['trip']}",
                              values=kv({'enabled': st['enabled'], 'trip': st['trip']})),
             DiagnosticStatus(level=warn if self.cabinet.warning.any() else ok,
-                             name='parasync/plant: following error', hardware_id='tapmp',
+                             name='parasync/plant: following error', hardware_id=self.platform.name,
                              message='max |q_d − q| [m]', values=kv(dict(zip(self.names, st['max_following_error'])))),
             DiagnosticStatus(level=warn if st['active_faults'] else ok, name='parasync/plant: faults',
-                             hardware_id='tapmp', message=', '.join(st['active_faults']) or 'none',
+                             hardware_id=self.platform.name, message=', '.join(st['active_faults']) or 'none',
                              values=kv({'active': st['active_faults']}))])
         msg.header.stamp = time_msg(k * self.tick_ns)
         self.diag_pub.publish(msg)
@@ -152,7 +145,7 @@ class PlantNode(graph.GraphNode):
     def command_lockstep(self, k: int) -> np.ndarray | None:
         """Wait for the command of tick k; after the first miss only one servo period (the watchdog counts).
         With the amplifiers off the loop still waits: the controller keeps computing and nothing is lost."""
-        wait = self.setup.safety.command_wait if self.cabinet.missing == 0 else self.p.servo_period
+        wait = self.setup.safety.command_wait if self.cabinet.missing == 0 else self.ts
         self.wait_for(lambda: k in self.command, wait)
         return self.command.pop(k, None)
 
@@ -172,15 +165,20 @@ class PlantNode(graph.GraphNode):
             self.stats.missed_commands += 1
         return fresh
 
+    def normals(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """This tick's standard normals of the encoder noise and of the noise bursts (one draw per tick from the
+        noise stream, in the in-process runner's order)."""
+        z = self.noise.tick()
+        a, b = self.widths
+        return (z[:a] if a else None), (z[a:a + b] if b else None)
+
     def step(self, k: int, q_prev: np.ndarray | None, realtime: bool) -> np.ndarray:
         self.apply_requests(k)
-        q = self.cabinet.read(k, pl.measure(self.state, self.rng, self.p), self.reference_q(k, not realtime),
-                              self.rng)
+        q = self.rig.sense(k, *self.normals(), self.reference_q(k, not realtime))
         if not realtime or k % self.g.publish_every == 0:
             self.publish_tick(k, q, q_prev)
         u = self.command_realtime(k) if realtime and k > 0 else self.command_lockstep(k)
-        command, drive = self.cabinet.drive(k, u)
-        self.state = self.transition(self.state, command, drive)
+        self.rig.actuate(k, u)
         self.publish_events()
         if k % self.g.diagnostics_every == 0:
             self.publish_diagnostics(k)
@@ -197,18 +195,20 @@ class PlantNode(graph.GraphNode):
         if self.g.recorder:
             self.wait_for_recorder([topics.CLOCK, topics.JOINT_STATES, topics.JOINT_COMMANDS,
                                     topics.REFERENCE_JOINT, topics.REFERENCE_TASK, topics.DIAGNOSTICS])
-        self.event('run_info', servo_period=self.p.servo_period, ticks=self.setup.ticks, n_joints=self.p.n_joints,
-                   L1=self.p.L1, platform=self.p.platform, scenario=self.setup.scenario,
-                   effort_limit=self.p.effort_limit.tolist(), seed=self.setup.seed, mode=self.g.mode,
-                   sources=params.params_files(sys.argv))
+        self.event('run_info', servo_period=self.ts, ticks=self.setup.ticks, n_joints=self.setup.n_joints,
+                   platform=self.platform.name, scenario=self.setup.scenario, effort_limit=self.setup.effort_limit,
+                   seed=self.setup.seed, mode=self.g.mode, sources=params.params_files(sys.argv),
+                   rig=self.platform.run_info(self.setup.params.body))
 
     def run(self) -> None:
         self.handshake()
         realtime = self.g.mode == 'realtime'
         if realtime:  # first calls are slow (lazy imports, caches): make them before the clock starts
-            self.transition(self.state, np.zeros(self.p.n_joints))
+            warm = Rig(self.setup)
+            warm.sense(0)
+            warm.actuate(0, np.zeros(self.setup.n_joints))
             self.publish_diagnostics(0)
-        N, Ts, q_prev = self.setup.ticks, self.p.servo_period, None
+        N, Ts, q_prev = self.setup.ticks, self.ts, None
         t0 = last = time.monotonic()
         for k in range(N):
             scheduled = t0 + k * Ts
@@ -223,7 +223,7 @@ class PlantNode(graph.GraphNode):
             if started - last >= self.g.progress_every:
                 last = started
                 self.get_logger().info(f'tick {k + 1}/{N} ({(k + 1) / (started - t0):.0f} ticks/s)')
-        self.publish_tick(N, pl.measure(self.state, self.rng, self.p), q_prev)
+        self.publish_tick(N, self.rig.plant.measure(self.normals()[0]), q_prev)
         self.publish_diagnostics(N)
         wall = time.monotonic() - t0
         servo = self.stats.summary() if realtime else {}

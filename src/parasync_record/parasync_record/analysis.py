@@ -40,6 +40,8 @@ from mcap.records import Channel
 
 from parasync_core import metrics
 from parasync_core import topics as tp
+from parasync_core import platforms
+from parasync_core.platforms import Platform
 from parasync_core.timeseries import TimeSeries
 
 from . import bag_reader
@@ -545,7 +547,7 @@ def load_run(path: str | Path) -> TimeSeries:
         rows = rt_i[p]
         x_ref, xd_ref, xdd_ref = ref_t['p'][rows], ref_t['v'][rows], ref_t['a'][rows]
     else:
-        x_ref = xd_ref = xdd_ref = np.full((used.size, len(tp.TASK_AXES_OF.get(run_info.get('platform'), 'XZB'))), np.nan)
+        x_ref = xd_ref = xdd_ref = np.full((used.size, platform(run_info.get('platform')).task_dims), np.nan)
         warnings.append(f'no {tp.REFERENCE_TASK}: task-space errors not available')
     cmd_u, cmd_i = _unique_first(cmd_k)
     p, ok = _lookup(cmd_u, used)
@@ -568,7 +570,7 @@ def load_run(path: str | Path) -> TimeSeries:
     if complete is None:
         warnings.append('no run_complete event: the run may not have finished')
 
-    meta = {'law': ctrl_info.get('law', 'unknown'), 'L1': run_info.get('L1'), 'servo_period': Ts,
+    meta = {'law': ctrl_info.get('law', 'unknown'), 'rig': run_info.get('rig', {}), 'servo_period': Ts,
             'sources': list(run_info.get('sources', [])), 'platform': run_info.get('platform'),
             'scenario': run_info.get('scenario', ''), 'command_limit': ctrl_info.get('command_limit'),
             'ticks': N_declared, 'truncated': truncated,
@@ -584,21 +586,28 @@ def load_run(path: str | Path) -> TimeSeries:
 
 # ------------------------------------------------------------------------------------------------------ metrics
 
+def platform(name: str | None) -> Platform:
+    """The registered platform of a run (bags that do not name one are the default platform's)."""
+    try:
+        return platforms.get(name or platforms.DEFAULT)
+    except KeyError as exc:
+        raise AnalysisError(str(exc)) from None
+
+
 def platform_of(ts: TimeSeries) -> str:
-    """The run's platform (run_info's ``platform``; bags from before it existed are TAPMP runs)."""
-    return ts.meta.get('platform') or 'tapmp'
+    """The run's platform name."""
+    return platform(ts.meta.get('platform')).name
 
 
 def errors_of(ts: TimeSeries) -> metrics.ErrorSeries:
-    """Tracking, synchronization and (TAPMP, with a task reference and L1) task-space errors of a loaded run.
-
-    The Par4's pose would need the iterative forward kinematics and the geometry; 001 reports joint-space errors
-    only, and so does the analysis.
-    """
-    task = (platform_of(ts) == 'tapmp' and ts.meta.get('has_task_reference', True)
-            and ts.meta.get('L1') is not None)
-    return metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref if task else None,
-                                ts.meta.get('L1') if task else None)
+    """Tracking, synchronization and — where the platform reports them and the bag has the task reference —
+    task-space errors of a loaded run."""
+    p = platform(ts.meta.get('platform'))
+    task = None
+    if p.task_errors is not None and ts.meta.get('has_task_reference', True) and ts.meta.get('rig'):
+        with np.errstate(invalid='ignore'):
+            task = p.task_errors(ts.x_ref, ts.q_meas, ts.meta['rig'])
+    return metrics.error_series(ts.t, ts.q_ref, ts.q_meas, task)
 
 
 def analyse_timeseries(ts: TimeSeries, series: bool = False) -> dict:
@@ -607,7 +616,8 @@ def analyse_timeseries(ts: TimeSeries, series: bool = False) -> dict:
     out: dict = dict(metrics.summary(err))
     Ts = float(ts.meta['servo_period'])
     events = ts.meta.get('cabinet_events', ts.meta.get('events', []))
-    health = metrics.health(err.tracking, ts.command, ts.meta.get('command_limit'), platform_of(ts))
+    health = metrics.health(err.tracking, ts.command, ts.meta.get('command_limit'),
+                            platform(ts.meta.get('platform')).divergence)
     health['trips'] = [e.get('reason') for e in events if e.get('event') == 'amplifiers_disabled']
     out.update({'platform': platform_of(ts), 'scenario': ts.meta.get('scenario', ''), 'health': health})
     out.update({'law': ts.meta.get('law', 'unknown'), 'ticks': int(len(ts.t)), 'duration': len(ts.t) * Ts,

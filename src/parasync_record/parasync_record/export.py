@@ -33,6 +33,7 @@ from typing import Iterable
 
 import numpy as np
 
+from parasync_core import platforms
 from parasync_core import topics as tp
 from parasync_core.timeseries import TimeSeries
 
@@ -83,8 +84,8 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
 
     ``law`` goes into the controller_info event (``ts.meta['law']`` is not trusted to be set), ``sources`` into
     run_info (default: ``ts.meta['sources']``), ``chunk_size`` is the number of trajectory points per
-    /reference/* message, ``platform`` defaults to ``ts.meta['platform']`` (else 'tapmp'); run_info also carries
-    the meta's ``scenario`` and ``effort_limit`` when present. Returns the path. See the module docstring for the
+    /reference/* message, ``platform`` defaults to ``ts.meta['platform']`` (else the default platform); run_info
+    also carries the meta's ``rig``, ``scenario`` and ``effort_limit`` when present. Returns the path. See the module docstring for the
     final tick.
     """
     from .qos import offered_qos_profiles_yaml
@@ -99,15 +100,14 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
     if N < 1:
         raise ValueError('TimeSeries has no ticks')
     sources = list(sources) or list(ts.meta.get('sources', []))
-    L1 = ts.meta.get('L1')
-    platform = platform or ts.meta.get('platform') or 'tapmp'
+    platform = platforms.get(platform or ts.meta.get('platform') or platforms.DEFAULT)
     names = tp.joint_names(n)
     zeros = np.zeros((1, n))
     velocity = np.vstack([zeros, np.diff(q, axis=0) / Ts])
     effort = np.vstack([zeros, np.asarray(ts.applied, dtype=float)[:-1]])
     command = np.asarray(ts.command, dtype=float)
     joint_chunks = _trajectory_chunks(names, ts.q_ref, ts.qd_ref, ts.qdd_ref, tick, chunk_size)
-    task_chunks = _trajectory_chunks(list(tp.TASK_AXES_OF[platform]), ts.x_ref, ts.xd_ref, ts.xdd_ref, tick, chunk_size)
+    task_chunks = _trajectory_chunks(list(platform.task_axes), ts.x_ref, ts.xd_ref, ts.xdd_ref, tick, chunk_size)
     n_chunks = -(-N // chunk_size)
     t_end = (N - 1) * tick
 
@@ -118,8 +118,8 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
                 continue
             bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
         run_info = {'event': 'run_info', 'node': 'plant', 'servo_period': Ts, 'ticks': N, 'n_joints': n,
-                    'L1': L1, 'platform': platform, 'sources': sources}
-        run_info.update({k: ts.meta[k] for k in ('scenario', 'effort_limit') if k in ts.meta})
+                    'platform': platform.name, 'sources': sources}
+        run_info.update({k: ts.meta[k] for k in ('rig', 'scenario', 'effort_limit') if k in ts.meta})
         bag.write_message(tp.EVENTS, _event(**run_info), 0)
         ctrl_info = {'event': 'controller_info', 'node': 'controller', 'law': law}
         ctrl_info.update({k: ts.meta[k] for k in ('command_limit',) if k in ts.meta})

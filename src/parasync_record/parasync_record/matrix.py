@@ -19,19 +19,18 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import analyse
-from .par4_report import LABELS
+from parasync_core import platforms
+from parasync_core.control.laws import LAWS
 
-LAWS = ('pd', 'spd', 'spd_tde', 'apd_dc', 'sc_dc', 'sc_tde')
-#: display unit and factor of each platform's joint errors
-UNITS = {'tapmp': ('µm', 1e6), 'par4': ('deg', 180.0 / math.pi)}
+from .analysis import analyse
+
 GROUPS = ('tracking', 'synchronization')
 
 
 def cell(summary: dict) -> dict:
     """One matrix cell of an analyse() dict."""
-    platform = summary.get('platform') or 'tapmp'
-    unit, f = UNITS[platform]
+    platform = summary.get('platform') or platforms.DEFAULT
+    unit, f = platforms.get(platform).units.display
     h = summary['health']
     return {'platform': platform, 'case': summary.get('scenario') or 'default', 'law': summary['law'],
             'unit': unit, 'path': summary.get('path'),
@@ -52,16 +51,18 @@ def _text(c: dict | None, group: str) -> str:
 
 def markdown(cells: list[dict]) -> str:
     """Two tables (tracking, synchronization): rows = controllers, columns = platform/case."""
-    columns = sorted({(c['platform'], c['case']) for c in cells}, key=lambda pc: (pc[0] != 'tapmp', pc))
+    order = platforms.names()
+    columns = sorted({(c['platform'], c['case']) for c in cells},
+                     key=lambda pc: (order.index(pc[0]) if pc[0] in order else len(order), pc))
     laws = [law for law in LAWS if any(c['law'] == law for c in cells)] + sorted(
         {c['law'] for c in cells} - set(LAWS))
     at = {(c['law'], c['platform'], c['case']): c for c in cells}
     out = []
     for g in GROUPS:
-        head = [f'{p} {case} [{UNITS[p][0]}]' for p, case in columns]
+        head = [f'{p} {case} [{platforms.get(p).units.display[0]}]' for p, case in columns]
         out += [f'**Mean {g}-error RMSE per controller, platform and case**', '',
                 '| Controller | ' + ' | '.join(head) + ' |', '|---|' + '---:|' * len(columns)]
-        out += [f'| {LABELS.get(law, law)} | ' + ' | '.join(_text(at.get((law, p, case)), g) for p, case in columns)
+        out += [f'| {LAWS[law].label if law in LAWS else law} | ' + ' | '.join(_text(at.get((law, p, case)), g) for p, case in columns)
                 + ' |' for law in laws]
         out.append('')
     return '\n'.join(out)

@@ -25,10 +25,11 @@ from typing import Any
 
 import numpy as np
 
-from parasync_core import metrics
+from parasync_core import platforms
+from parasync_core.control.laws import LAWS
 
 LAW_ORDER = ('pd', 'spd', 'spd_tde')
-LABELS = {'pd': 'PD', 'spd': 'SPD', 'spd_tde': 'SPD–TDE', 'sc_tde': 'SC–TDE', 'apd_dc': 'APD–DC', 'sc_dc': 'SC–DC'}
+LABELS = {name: law.label for name, law in LAWS.items()}
 GROUPS = ('tracking', 'synchronization')
 PAIRS = ('Joints 1 and 2', 'Joints 2 and 3', 'Joints 3 and 4', 'Joints 4 and 1')
 JOINTS = ('Joint 1', 'Joint 2', 'Joint 3', 'Joint 4')
@@ -191,7 +192,7 @@ def write_report(runs: list, out_dir: str | Path, with_figures: bool = True) -> 
           'as 001 eq. 39 over the whole run. Tables 7–8 of 001 repeat Tables 5–6 (a copy error in the paper); '
           'they are quoted as printed.', '', md_tables, '## Health of the runs', '',
           'Diverged: a non-finite error or |e| > '
-          f'{np.degrees(metrics.DIVERGENCE["par4"]):.0f}° at some tick. Saturated: share of commands at the '
+          f'{np.degrees(platforms.get("par4").divergence):.0f}° at some tick. Saturated: share of commands at the '
           'controller\'s limit (the amplifier input range). Trips: the cabinet disabled the amplifiers.', '',
           health_markdown(cases), '## Runs', '', '| Case | Controller | Bag | Ticks | Ts [s] | Duration [s] |',
           '|---|---|---|---:|---:|---:|']

@@ -38,25 +38,24 @@ from contextlib import ExitStack
 from typing import Any, Callable
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from parasync_core import topics as tp
+from parasync_ros.params import descriptor
 
-from .bag_writer import DEFAULT_CHUNK_SIZE, BagWriter
+from .bag_writer import BagWriter
 from .cdr_stamp import STAMPED_TYPES, stamp_ns
 from .qos import offered_qos_profiles_yaml, to_rclpy
+from .recorder_params import RECORDER
 
 EXIT_OK = 0
 EXIT_TIMEOUT = 3
 EXIT_ERROR = 1
 #: Longest a wait blocks, so signals and the timeout are seen promptly (the loop never waits when busy).
 WAIT_NS = 100_000_000
-#: Reader history per topic (see Recorder._reader_qos): ≥ 3 s of the graph's ~3,000 messages/s per topic.
-DEFAULT_QUEUE_DEPTH = 10000
 #: How often the matched publishers are checked (see Recorder.announce_matched).
 MATCH_CHECK_S = 0.05
 _NAME = 'recorder'
@@ -206,40 +205,13 @@ class Recorder(Node):
                             'topics': self.topics})
 
     def _declare(self) -> None:
-        def d(text: str, **kw) -> ParameterDescriptor:
-            return ParameterDescriptor(description=text, **kw)
-
-        self.declare_parameter('output', '', d('path of the .mcap bag to write (required)',
-                                               type=ParameterType.PARAMETER_STRING, read_only=True))
-        self.declare_parameter('topics', list(tp.TYPES), d('topics to record', read_only=True,
-                                                           type=ParameterType.PARAMETER_STRING_ARRAY))
-        self.declare_parameter('stop_on_complete', True, d(
-            'close and exit once every expected node announced its counts and they are all recorded',
-            type=ParameterType.PARAMETER_BOOL))
-        self.declare_parameter('expect_nodes', ['plant', 'controller', 'trajectory'], d(
-            'nodes whose "published" event ends the run', type=ParameterType.PARAMETER_STRING_ARRAY))
-        self.declare_parameter('timeout', 30.0, d(
-            'seconds of wall time without any message after which the recorder closes the bag and exits',
-            dynamic_typing=True))
-        self.declare_parameter('chunk_size', DEFAULT_CHUNK_SIZE, d(
-            'MCAP chunk size in bytes (a killed recorder loses at most the open chunk)',
-            type=ParameterType.PARAMETER_INTEGER, read_only=True))
-        self.declare_parameter('queue_depth', DEFAULT_QUEUE_DEPTH, d(
-            'history depth of each subscription (at least the topic\'s own): unread messages the recorder can '
-            'fall behind by before DDS drops the oldest', type=ParameterType.PARAMETER_INTEGER, read_only=True))
-        self.declare_parameter('stream_reliability', 'reliable', d(
-            'QoS of the recorder\'s readers of the per-tick streams (/clock, /joint_states, /joint_commands): '
-            'reliable (default) or best_effort — a reliable reader in another process (separate deployment) '
-            'costs the lock-step loop ≈ 20–50 µs per publish, a best-effort one less but may drop what it cannot '
-            'keep up with (the counts check of every bag says so); README "Speed"',
-            type=ParameterType.PARAMETER_STRING, read_only=True))
-        self.declare_parameter('flush_every', 0.5, d(
-            'seconds of wall time between forced chunk flushes: a killed recorder loses at most this much, '
-            'whatever chunk_size (0: flush only when a chunk is full)', dynamic_typing=True))
-        self.declare_parameter('batch_ms', 2.0, d(
-            'after taking messages, sleep this long before the next take, so the recorder wakes up a few '
-            'hundred times per second instead of once per message (0: take as soon as data arrive)',
-            dynamic_typing=True))
+        """Declare the recorder's parameters (:data:`~parasync_record.recorder_params.RECORDER`) with their
+        descriptors; read only but the timing ones; any numeric type accepted (the values are checked below)."""
+        for p in RECORDER:
+            default = '' if p.default is None else (list(p.default) if isinstance(p.default, tuple) else p.default)
+            d = descriptor(p, p.name, default, read_only=p.name not in ('timeout', 'flush_every', 'batch_ms'))
+            d.dynamic_typing = p.type == 'double'
+            self.declare_parameter(p.name, default, d)
 
     def _reader_qos(self, topic: str):
         """The graph's QoS for ``topic`` with a history of at least ``queue_depth``: a KEEP_LAST reader whose

@@ -25,11 +25,11 @@ from typing import Any, Iterable
 import numpy as np
 
 from parasync_core import metrics
+from parasync_core.control.laws import LAWS
 from parasync_core import topics as tp
 from parasync_core.timeseries import TimeSeries
 
-LAW_LABELS = {'apd_dc': 'APD–DC', 'sc_dc': 'Proposed (SC–DC)', 'pd': 'PD', 'ccc': 'CCC', 'spd': 'SPD',
-              'spd_tde': 'SPD–TDE', 'sc_tde': 'SC–TDE'}
+LAW_LABELS = {name: law.label for name, law in LAWS.items()}
 BASELINE_LAW, PROPOSED_LAW = 'apd_dc', 'sc_dc'
 GROUPS = ('tracking', 'synchronization', 'task')
 STATS = ('std', 'mae')  # the paper's columns; RMSE is in summary.json / summary.csv

@@ -14,7 +14,7 @@ import sys
 import time
 from collections.abc import Callable
 from contextlib import ExitStack
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -22,13 +22,13 @@ from rclpy.node import Node
 from std_msgs.msg import String
 
 from parasync_core import topics
-from parasync_core.config import ConfigError, Flat, Reader
+from parasync_core.params.reader import ConfigError, Flat, Reader
+from parasync_core.setups import SHARED
 
 from . import params
 from .qos import profile
 
 
-DEPLOYMENTS = ('composed', 'separate')
 TEARDOWN_TIMEOUT = 20.0   # s of wall time destroy_node + shutdown may take before the process is ended
 EXECUTOR_EVERY = 0.05   # s of wall time between executor passes when waiting with the wait set
 
@@ -141,71 +141,42 @@ def compose(nodes: list, wait: str) -> Loop:
 
 @dataclass(frozen=True)
 class GraphOptions:
-    """The ``graph.*`` keys: how the nodes find each other (not part of the numerics).
+    """The ``graph.*`` keys: how the nodes find each other and wait (not part of the numerics). Declared with the
+    shared parameters (``parasync_core.setups.SHARED``: meanings, defaults, ranges); in short:
 
-    graph.recorder        bool, a recorder is part of the graph (every publisher waits for it too)
-    graph.peers           string array, the nodes the plant waits for before tick 0
-    graph.progress_every  float [s of wall time] between progress lines of the plant
-    graph.timeout         float [s of wall time] a node waits for a peer's message before giving up
-    graph.mode            'lockstep' (default: the plant waits for each command, reproducible bit for bit) or
-                          'realtime' (the plant runs on the wall clock and applies the newest command)
-    graph.publish_every   int, real time: /joint_states every this many servo ticks
-    graph.diagnostics_every  int, /diagnostics every this many ticks
-    graph.wait            how a node waits for its next message: 'waitset' (default: one rcl wait set built
-                          once, messages taken straight from the subscriptions, the executor only every 50 ms
-                          for services; about ⅓ less Python per message) or 'executor' (rclpy's
-                          SingleThreadedExecutor.spin_once for everything). Both block in the kernel while
-                          nothing has arrived: no core is burnt waiting.
-    graph.deployment      how the run script starts the graph: 'composed' (default: the plant, the controller
-                          and the recorder nodes in one process, ``cabinet_node``, sharing one loop — like the
-                          cabinet's CPU running servo law and drives; the trajectory node in its own) or
-                          'separate' (one process per node). Same nodes, topics and numbers (tests).
-    graph.cpu_affinity    where the run script puts the processes: 'split' (default: the lock-step pair — the
-                          cabinet, or plant and controller — on the first usable CPU, trajectory and recorder on
-                          the others, with ``taskset``; nothing is pinned with one usable CPU) or 'none'. A
-                          serial loop gains most from its two ends sharing one core (no cross-core wake-up).
-    graph.clock_every     int, the plant publishes /clock every this many ticks (and at the last one).
-                          Lock-step logic never reads a clock — ticks come from message stamps — so /clock only
-                          drives the nodes' ROS time (logging, timers); every /clock message wakes every
-                          use_sim_time node, which costs ticks/s (README, "Speed").
+    recorder, peers       a recorder is part of the graph; the nodes the plant waits for before tick 0
+    progress_every        wall s between progress lines of the plant;  timeout: wall s a node waits for a peer
+    mode                  'lockstep' (the plant waits for each command: reproducible bit for bit) | 'realtime'
+    publish_every         real time: /joint_states every this many ticks;  diagnostics_every: /diagnostics
+    wait                  'waitset' (one rcl wait set built once, messages taken straight from the subscriptions,
+                          the executor every 50 ms for services) | 'executor' (rclpy's spin_once for everything);
+                          both block in the kernel while nothing has arrived
+    deployment            'composed' (plant, controller and recorder nodes in one process, ``cabinet_node``,
+                          sharing one loop) | 'separate' (one process per node): the run script reads it
+    cpu_affinity          'split' (the lock-step process(es) on the first usable CPU, the others elsewhere) | 'none'
+    clock_every           /clock every this many ticks: lock-step logic never reads a clock, /clock only drives
+                          the nodes' ROS time, and every message wakes every use_sim_time node
     """
 
-    recorder: bool = True
-    peers: tuple[str, ...] = ('controller', 'trajectory')
-    progress_every: float = 2.0
-    timeout: float = 30.0
-    clock_every: int = 10
-    mode: str = 'lockstep'
-    publish_every: int = 1
-    diagnostics_every: int = 1000
-    wait: str = 'waitset'
-    deployment: str = 'composed'
-    cpu_affinity: str = 'split'
+    recorder: bool
+    peers: tuple[str, ...]
+    progress_every: float
+    timeout: float
+    clock_every: int
+    mode: str
+    publish_every: int
+    diagnostics_every: int
+    wait: str
+    deployment: str
+    cpu_affinity: str
 
     @classmethod
     def read(cls, flat: Flat) -> 'GraphOptions':
-        r, d = Reader(flat), cls()
-        peers = flat.values.get('graph.peers', list(d.peers))
-        if not isinstance(peers, (list, tuple)) or not all(isinstance(p, str) for p in peers):
-            raise ConfigError(f"{flat.where('graph.peers')}: expected a list of node names, got {peers!r}")
-        opts = cls(r.get('graph.recorder', d.recorder, bool), tuple(peers),
-                   r.get('graph.progress_every', d.progress_every), r.get('graph.timeout', d.timeout),
-                   r.get('graph.clock_every', d.clock_every, int), r.get('graph.mode', d.mode, str),
-                   r.get('graph.publish_every', d.publish_every, int),
-                   r.get('graph.diagnostics_every', d.diagnostics_every, int), r.get('graph.wait', d.wait, str),
-                   r.get('graph.deployment', d.deployment, str),
-                   r.get('graph.cpu_affinity', d.cpu_affinity, str))
-        r.require('graph.wait', opts.wait in ('waitset', 'executor'), "'waitset' or 'executor'", opts.wait)
-        r.require('graph.deployment', opts.deployment in DEPLOYMENTS, "'composed' or 'separate'", opts.deployment)
-        r.require('graph.cpu_affinity', opts.cpu_affinity in ('split', 'none'), "'split' or 'none'", opts.cpu_affinity)
-        for key in ('clock_every', 'publish_every', 'diagnostics_every'):
-            r.require(f'graph.{key}', getattr(opts, key) >= 1, 'an integer ≥ 1', getattr(opts, key))
-        r.require('graph.timeout', opts.timeout > 0, 'a time > 0 [s]', opts.timeout)
-        r.require('graph.mode', opts.mode in ('lockstep', 'realtime'), "'lockstep' or 'realtime'", opts.mode)
-        unknown = [k for k in flat.values if k.startswith('graph.') and k not in r.used | {'graph.peers'}]
-        if unknown:
-            raise ConfigError(f'{flat.where(unknown[0])}: unknown parameter')
-        return opts
+        r = Reader(flat, SHARED)
+        return cls(**{f.name: r(f'graph.{f.name}') for f in fields(cls)})
+
+
+DEFAULT_TIMEOUT = SHARED.get('graph.timeout').default
 
 
 class GraphNode(Node):
@@ -220,7 +191,7 @@ class GraphNode(Node):
         self.loop: Loop | None = None
         self.peer_events: list[dict] = []
         self.published: dict[str, int] = {}
-        self.timeout = GraphOptions.timeout
+        self.timeout = DEFAULT_TIMEOUT
 
     def subscribe(self, msg_type, topic: str, callback: Callable, raw: bool = False) -> None:
         """Subscribe with the graph's QoS for ``topic``; every message counts as activity (see spin_until).

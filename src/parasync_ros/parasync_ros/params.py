@@ -8,14 +8,15 @@ with a message naming file, node and key instead of an rcl parser trace.
 """
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Callable
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
-from parasync_core.config import ConfigError, Flat, load_param_files
-from parasync_core.schema import RANGES, describe
+from parasync_core.params.declare import Declarations, Param
+from parasync_core.params.reader import RCLPY_BUILTINS, ConfigError, Flat, load_param_files
 
 
 def params_files(argv: list[str]) -> list[str]:
@@ -41,36 +42,43 @@ def fail(node: str, exc: BaseException) -> None:
     raise SystemExit(2)
 
 
-#: Parameters every rclpy node declares itself; not ours to validate.
-RCLPY_BUILTINS = ('use_sim_time', 'start_type_description_service')
-
-
 def plain(value: Any) -> Any:
     """A parameter value as plain Python (arrays as lists)."""
     return list(value) if hasattr(value, '__len__') and not isinstance(value, str) else value
 
 
-def redeclare_described(node, flat: Flat, tunable: Callable[[str], bool]) -> None:
-    """Re-declare every validated parameter with a descriptor: what it is and its unit (parasync_core.schema),
-    read-only unless ``tunable(key)`` (rclpy then refuses a change itself). Types stay fixed: rclpy refuses a
-    change of type, the set-parameters callback validates the value with the core's builders."""
+def redeclare_described(node, flat: Flat, decls: Declarations, tunable: Callable[[str], bool]) -> None:
+    """Re-declare every validated parameter with the descriptor of its declaration (meaning, unit, range, read
+    only unless ``tunable(key)``: rclpy then refuses a change itself). Types stay fixed: rclpy refuses a change of
+    type, the set-parameters callback validates the value with the core's builders."""
     for key in flat.values:
         value = node.get_parameter(key).value
         node.undeclare_parameter(key)
-        node.declare_parameter(key, value, descriptor(key, value, read_only=not tunable(key)))
+        node.declare_parameter(key, value, descriptor(decls.get(key), key, value, read_only=not tunable(key)))
 
 
-def descriptor(key: str, value: Any, read_only: bool) -> ParameterDescriptor:
-    """Description and unit from parasync_core.schema, and the key's range for a scalar number."""
-    d = ParameterDescriptor(name=key, description=describe(key), read_only=read_only)
-    lo_hi = RANGES.get(key)
-    if lo_hi is None:
+def describe(p: Param | None) -> str:
+    """The description of a declared parameter with its unit ('' if undeclared)."""
+    if p is None:
+        return ''
+    unit = f' [{p.unit}]' if p.unit and p.unit != '1' else ''
+    return p.description + unit
+
+
+def descriptor(p: Param | None, key: str, value: Any, read_only: bool) -> ParameterDescriptor:
+    """A rclpy descriptor from the declaration: description, constraints as text, and the range of a scalar
+    number where both bounds are finite (ROS ranges are closed intervals; the core refuses an open bound itself,
+    so the descriptor never refuses what the core accepts)."""
+    d = ParameterDescriptor(name=key, description=describe(p), read_only=read_only)
+    if p is None:
         return d
-    lo, hi = lo_hi
+    d.additional_constraints = '; '.join(filter(None, [p.expected()]))
+    if p.is_array or not math.isfinite(p.low) or not math.isfinite(p.high):
+        return d
     if isinstance(value, int) and not isinstance(value, bool):
-        d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=0)]
+        d.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high), step=0)]
     elif isinstance(value, float):
-        d.floating_point_range = [FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
+        d.floating_point_range = [FloatingPointRange(from_value=float(p.low), to_value=float(p.high), step=0.0)]
     return d
 
 

@@ -1,9 +1,9 @@
 """The trajectory node: streams the reference ahead of time, like a host feeding PMAC's rotary buffer.
 
-It computes the whole reference once (``parasync_core.runner.reference_arrays``, the in-process runner's own
-function) and publishes it in chunks of ``chunk_points`` points on /reference/joint (q1 … qn) and
-/reference/task (X, Z, B; on the Par4 X, Y, Z, theta) as trajectory_msgs/JointTrajectory: header.stamp = time of
-the chunk's first point, point j at time_from_start = j Ts. It keeps ``lead_chunks`` chunks ahead of the plant's /clock.
+It computes the whole reference once (``parasync_core.sim.reference.reference_arrays``, the in-process runner's
+own kernels) and publishes it in chunks of ``chunk_points`` points on /reference/joint (q1 … qn) and
+/reference/task (the platform's task axes) as trajectory_msgs/JointTrajectory: header.stamp = time of the chunk's
+first point, point j at time_from_start = j Ts. It keeps ``lead_chunks`` chunks ahead of the plant's /clock.
 """
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from parasync_core import topics
-from parasync_core.config import reference_from
-from parasync_core.runner import reference_arrays
+from parasync_core.setups import declarations, reference_from
+from parasync_core.sim.reference import reference_arrays
 from parasync_ros import graph, params
 from parasync_ros.stamps import duration_msg, tick_of, time_msg
 
@@ -40,7 +40,7 @@ class TrajectoryNode(graph.GraphNode):
         opts = graph.GraphOptions.read(flat)
         self.with_recorder, self.timeout = opts.recorder, opts.timeout
         self.setup = reference_from(flat)
-        params.redeclare_described(self, flat, lambda key: False)
+        params.redeclare_described(self, flat, declarations(NAME, self.setup.platform), lambda key: False)
         self.tick_ns = topics.tick_ns(self.setup.servo_period)
         self.ref = reference_arrays(self.setup)
         self.next_chunk = 0
@@ -64,9 +64,9 @@ class TrajectoryNode(graph.GraphNode):
             sl = slice(k0, min(k0 + n, self.setup.ticks))
             r = self.ref
             self.pubs[topics.REFERENCE_JOINT].publish(chunk_message(
-                topics.joint_names(r['q'].shape[1]), k0, self.tick_ns, r['q'][sl], r['qd'][sl], r['qdd'][sl]))
+                topics.joint_names(r.q.shape[1]), k0, self.tick_ns, r.q[sl], r.qd[sl], r.qdd[sl]))
             self.pubs[topics.REFERENCE_TASK].publish(chunk_message(
-                list(topics.TASK_AXES_OF[self.setup.platform]), k0, self.tick_ns, r['x'][sl], r['xd'][sl], r['xdd'][sl]))
+                list(self.setup.platform.task_axes), k0, self.tick_ns, r.x[sl], r.xd[sl], r.xdd[sl]))
             self.count(topics.REFERENCE_JOINT)
             self.count(topics.REFERENCE_TASK)
             self.next_chunk += 1

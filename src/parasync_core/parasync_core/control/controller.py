@@ -86,6 +86,12 @@ def control_step(cs, g, model, ref, q, dt: float, u) -> None:
         cs.u_prev[i] = u[i]
 
 
+@kernel
+def control_entry(cs, g, model, ref, q, dt: float, u) -> None:
+    """:func:`control_step` for Python (struct handles, :meth:`~parasync_core.structs.Struct.handle`)."""
+    control_step(cs[0], g[0], model[0], ref[0], q, dt, u)
+
+
 class Controller:
     """The law of a :class:`~parasync_core.setups.ControllerSetup` on ``engine``, tick by tick."""
 
@@ -96,8 +102,8 @@ class Controller:
         self.needs_task = setup.law.needs_task
         self.n, self.m = setup.n_joints, setup.task_dims
         self.platform = setup.platform
-        self.k = kernels.build(self.engine, {'control_step': control_step}, setup.law.slots(setup.platform),
-                               f'{setup.platform.name}_{self.name}')['control_step']
+        self.k = kernels.build(self.engine, {'control': control_entry}, setup.law.slots(setup.platform),
+                               f'{setup.platform.name}_{self.name}')['control']
         self.struct = new_state(self.n, self.m, self.platform.workspace)
         self.ref = new_reference_row(self.n, self.m)
         self._use(setup)
@@ -105,8 +111,8 @@ class Controller:
     def _use(self, setup) -> None:
         self.setup = setup
         self.gains = setup.gains
-        self.args = (self.struct.arg(self.engine), setup.gains.arg(self.engine), setup.model.arg(self.engine),
-                     self.ref.arg(self.engine))
+        self.args = (self.struct.handle(self.engine), setup.gains.handle(self.engine),
+                     setup.model.handle(self.engine), self.ref.handle(self.engine))
 
     @property
     def state(self):

@@ -50,9 +50,10 @@ class Platform:
     command_mass_matrix: Callable                  # (model, x) → M_q [command per joint acceleration] (eq. 25)
     check_path: Callable                           # (Reader, path) → refuse a path the robot cannot follow
     check_poses: Callable                          # path → task poses along one period (eq. 25, workspace)
-    run_info: Callable                             # (plant body, geometry) → what the analysis needs of the rig
-    task_errors: Callable | None = None            # (x_ref, q_meas, run_info) → task errors, or None
+    run_info: Callable                             # plant body → what the analysis needs of the rig (JSON)
+    task_errors: Callable | None = None            # (x_ref, q_meas, rig info) → task errors, or None
     report: Any = None                             # the report layout of the platform's paper (or None)
+    stats: tuple[str, ...] = ('std', 'mae', 'rmse')   # the error statistics its paper reports
     extra: dict = field(default_factory=dict)
 
     @property

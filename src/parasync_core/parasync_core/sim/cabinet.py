@@ -404,8 +404,34 @@ def cabinet_trigger(cs, f: int, k: int) -> None:
         cs.announced[f] = 0
 
 
-KERNELS = {'cabinet_read': cabinet_read, 'cabinet_drive': cabinet_drive, 'cabinet_estop': cabinet_estop,
-           'cabinet_enable': cabinet_enable, 'cabinet_trigger': cabinet_trigger}
+@kernel
+def read_entry(cs, cp, k: int, q, q_ref, has_ref: bool, zb) -> None:
+    cabinet_read(cs[0], cp[0], k, q, q_ref, has_ref, zb)
+
+
+@kernel
+def drive_entry(cs, cp, k: int, u, has_u: bool) -> None:
+    cabinet_drive(cs[0], cp[0], k, u, has_u)
+
+
+@kernel
+def estop_entry(cs, k: int) -> None:
+    cabinet_estop(cs[0], k)
+
+
+@kernel
+def enable_entry(cs, cp, k: int) -> bool:
+    return cabinet_enable(cs[0], cp[0], k)
+
+
+@kernel
+def trigger_entry(cs, f: int, k: int) -> None:
+    cabinet_trigger(cs[0], f, k)
+
+
+#: the cabinet's kernels for Python (struct handles, :meth:`~parasync_core.structs.Struct.handle`)
+ENTRIES = {'read': read_entry, 'drive': drive_entry, 'estop': estop_entry, 'enable': enable_entry,
+           'trigger': trigger_entry}
 
 
 # --- the cabinet as an object (the plant node; tests) --------------------------------------------------------
@@ -427,8 +453,8 @@ class Cabinet:
         self.struct = new_state(self.params, n)
         self.state = self.struct.view
         self.drive_struct = self.struct.field('drive')
-        self.cs, self.cp = self.struct.arg(engine), self.params.arg(engine)
-        self.k = kernels.build(engine, KERNELS, {}, 'cabinet')
+        self.cs, self.cp = self.struct.handle(engine), self.params.handle(engine)
+        self.k = kernels.build(engine, ENTRIES, {}, 'cabinet')
         self.events: list[dict] = []
         self._no_ref = np.zeros(n)
         self._no_burst = np.zeros(n)
@@ -458,7 +484,7 @@ class Cabinet:
         q = np.array(q, dtype=float)
         has_ref = q_ref is not None
         ref = np.asarray(q_ref, dtype=float) if has_ref else self._no_ref
-        self.k['cabinet_read'](self.cs, self.cp, k, q, ref, has_ref,
+        self.k['read'](self.cs, self.cp, k, q, ref, has_ref,
                                self._no_burst if burst is None else np.asarray(burst, dtype=float))
         self.collect()
         return q
@@ -468,7 +494,7 @@ class Cabinet:
         until the next call)."""
         has_u = command is not None
         u = np.asarray(command, dtype=float) if has_u else self._no_ref
-        self.k['cabinet_drive'](self.cs, self.cp, k, u, has_u)
+        self.k['drive'](self.cs, self.cp, k, u, has_u)
         self.collect()
         return self.state.u_out.copy(), self.drive_struct
 
@@ -479,24 +505,26 @@ class Cabinet:
         return names.index(name)
 
     def trigger(self, name: str, k: int) -> None:
-        self.k['cabinet_trigger'](self.cs, self.fault_index(name), k)
+        self.k['trigger'](self.cs, self.fault_index(name), k)
 
     def estop(self, k: int) -> None:
-        self.k['cabinet_estop'](self.cs, k)
+        self.k['estop'](self.cs, k)
         self.collect()
 
     def enable(self, k: int) -> bool:
-        ok = bool(self.k['cabinet_enable'](self.cs, self.cp, k))
+        ok = bool(self.k['enable'](self.cs, self.cp, k))
         self.collect()
         return ok
 
     def collect(self) -> None:
         """Format the event rows written since the last call and empty the buffer."""
-        rows = self.state.counters[C_EVENTS]
-        if self.state.counters[C_OVERFLOW]:
-            raise RuntimeError('the cabinet event buffer overflowed')
-        self.events.extend(format_events(self.state.events[:rows], self))
-        self.state.counters[C_EVENTS] = 0
+        counters = self.state.counters
+        rows = int(counters[C_EVENTS])
+        if rows:
+            if counters[C_OVERFLOW]:
+                raise RuntimeError('the cabinet event buffer overflowed')
+            self.events.extend(format_events(self.state.events[:rows], self))
+            counters[C_EVENTS] = 0
 
     def status(self) -> dict:
         """Amplifier state and supervision counters (for diagnostics and the run's summary)."""

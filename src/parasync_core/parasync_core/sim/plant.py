@@ -105,6 +105,18 @@ def transition(ps, p, u, drive) -> None:
         rk4(ps, p, p.substeps, p.servo_period / p.substeps)
 
 
+@kernel
+def measure_entry(ps, p, z, q) -> None:
+    """:func:`measure` for Python (struct handles, :meth:`~parasync_core.structs.Struct.handle`)."""
+    measure(ps[0], p[0], z, q)
+
+
+@kernel
+def transition_entry(ps, p, u, drive) -> None:
+    """:func:`transition` for Python (struct handles)."""
+    transition(ps[0], p[0], u, drive[0])
+
+
 class NoiseStream:
     """The plant's standard normals, tick by tick: ``width`` per tick (the encoder noise, then the cabinet's noise
     bursts), drawn from ``numpy.random.default_rng(seed)``. Drawing N ticks at once (:meth:`block`) gives exactly
@@ -120,3 +132,59 @@ class NoiseStream:
 
     def block(self, ticks: int) -> np.ndarray:
         return self.rng.standard_normal((ticks, self.width)) if self.width else np.zeros((ticks, 0))
+
+
+def start_state(setup) -> Struct:
+    """The plant of a :class:`~parasync_core.setups.PlantSetup` at t = 0: on the trajectory with its initial
+    velocity (``start: on_trajectory``) or at rest at the trajectory's first pose (``at_rest``)."""
+    platform = setup.platform
+    m = platform.task_dims
+    x, xd, xdd = np.zeros(m), np.zeros(m), np.zeros(m)
+    platform.kernels['path'](0.0, setup.trajectory, x, xd, xdd)
+    return new_state(setup.params, x, xd if setup.start == 'on_trajectory' else np.zeros(m), platform.workspace)
+
+
+class Plant:
+    """The plant of a :class:`~parasync_core.setups.PlantSetup`, tick by tick on ``engine`` (the plant node)."""
+
+    def __init__(self, setup, engine: str | None = None) -> None:
+        from .. import kernels
+        self.setup = setup
+        self.engine = engine or setup.engine
+        self.run = kernels.build(self.engine, {'measure': measure_entry, 'transition': transition_entry},
+                                 setup.platform.kernels,
+                               f'{setup.platform.name}_plant')
+        self.struct = start_state(setup)
+        self.ps, self.p = self.struct.handle(self.engine), setup.params.handle(self.engine)
+        self.n = setup.n_joints
+        self._zeros = np.zeros(self.n)
+
+    @property
+    def state(self):
+        return self.struct.view
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.state.y[:len(self.state.y) // 2].copy()
+
+    @property
+    def xd(self) -> np.ndarray:
+        return self.state.y[len(self.state.y) // 2:].copy()
+
+    @property
+    def applied(self) -> np.ndarray:
+        return self.state.applied.copy()
+
+    @property
+    def tick(self) -> int:
+        return int(self.state.counters[1])
+
+    def measure(self, z=None) -> np.ndarray:
+        """The encoder reading now (``z``: this tick's standard normals of the encoder noise)."""
+        q = np.empty(self.n)
+        self.run['measure'](self.ps, self.p, self._zeros if z is None else np.asarray(z, dtype=float), q)
+        return q
+
+    def step(self, u, drive: Struct) -> None:
+        """One servo period with this tick's command ``u`` and the cabinet's ``drive``."""
+        self.run['transition'](self.ps, self.p, np.asarray(u, dtype=float), drive.handle(self.engine))

@@ -8,23 +8,13 @@ import numpy as np
 from .. import kernels
 from ..control.controller import Controller
 from ..setups import PlantSetup, RunConfig, load_run
-from ..structs import Struct
 from . import plant as pl
 from .cabinet import Cabinet, events_per_tick
 from .reference import Reference, reference_arrays
 from .servo import Record, simulate
-from .timeseries import TimeSeries
+from ..timeseries import TimeSeries
 
 ENGINES = kernels.ENGINES
-
-
-def start_state(setup: PlantSetup) -> Struct:
-    """On the trajectory with its initial velocity (default) or at rest at the trajectory's first pose."""
-    platform = setup.platform
-    m = platform.task_dims
-    x, xd, xdd = np.zeros(m), np.zeros(m), np.zeros(m)
-    platform.kernels['path'](0.0, setup.trajectory, x, xd, xdd)
-    return pl.new_state(setup.params, x, xd if setup.start == 'on_trajectory' else np.zeros(m), platform.workspace)
 
 
 def noise_width(setup: PlantSetup) -> tuple[int, int]:
@@ -57,8 +47,8 @@ def run(cfg: RunConfig, engine: str = 'numpy', reference: Reference | None = Non
     noise, burst = split_noise(pl.NoiseStream(ps_setup.seed, sum(widths)).block(N), widths, n)
     rec = Record(np.zeros((N, n)), np.zeros((N, n)), np.zeros((N, n)), np.zeros((N, m)))
     sim = kernels.build(engine, {'simulate': simulate}, law.slots(platform), f'{platform.name}_{law.name}')
-    state = start_state(ps_setup)
-    args = (state.arg(engine), ps_setup.params.arg(engine), cab.cs, cab.cp, *ctl.args)
+    state = pl.start_state(ps_setup)
+    args = (state.handle(engine), ps_setup.params.handle(engine), cab.cs, cab.cp, *ctl.args)
     k = 0
     while k < N:
         k = sim['simulate'](*args, ref, noise, burst, np.zeros(n), np.zeros(n), rec, k, events_per_tick(n))
@@ -67,7 +57,7 @@ def run(cfg: RunConfig, engine: str = 'numpy', reference: Reference | None = Non
             'scenario': ps_setup.scenario, 'effort_limit': ps_setup.effort_limit,
             'command_limit': cfg.controller.command_limit, 'servo_period': ps_setup.servo_period,
             'source': 'in-process', 'engine': engine, 'events': cab.events, 'cabinet': cab.status(),
-            **platform.run_info(ps_setup.params.body, cfg.reference.geometry)}
+            'rig': platform.run_info(ps_setup.params.body)}
     return TimeSeries(ref.t, rec.q_meas, ref.q, ref.qd, ref.qdd, ref.x, ref.xd, ref.xdd, rec.command, rec.applied,
                       rec.x_true, meta=meta)
 

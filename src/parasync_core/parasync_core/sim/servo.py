@@ -39,10 +39,38 @@ def load_row(ref, k: int, row) -> None:
 
 
 @kernel
-def simulate(ps, p, cs, cp, ctl, g, model, row, ref, noise, burst, q, u, rec, k0: int, room: int) -> int:
+def sense(ps, p, cs, cp, k: int, z, zb, q_ref, has_ref: bool, q) -> None:
+    """q ← what the encoders report at tick k: the plant's reading (``z``: the encoder noise's normals) through the
+    cabinet's ``read`` checkpoint (``zb``: the noise bursts' normals; ``q_ref``: the joint reference, if any)."""
+    measure(ps, p, z, q)
+    cabinet_read(cs, cp, k, q, q_ref, has_ref, zb)
+
+
+@kernel
+def actuate(ps, p, cs, cp, k: int, u, has_u: bool) -> None:
+    """The command of tick k (``has_u`` False: none came) through the cabinet's ``drive`` checkpoint into the plant,
+    which advances one period."""
+    cabinet_drive(cs, cp, k, u, has_u)
+    transition(ps, p, cs.u_out, cs.drive)
+
+
+@kernel
+def sense_entry(ps, p, cs, cp, k: int, z, zb, q_ref, has_ref: bool, q) -> None:
+    sense(ps[0], p[0], cs[0], cp[0], k, z, zb, q_ref, has_ref, q)
+
+
+@kernel
+def actuate_entry(ps, p, cs, cp, k: int, u, has_u: bool) -> None:
+    actuate(ps[0], p[0], cs[0], cp[0], k, u, has_u)
+
+
+@kernel
+def simulate(hps, hp, hcs, hcp, hctl, hg, hmodel, hrow, ref, noise, burst, q, u, rec, k0: int, room: int) -> int:
     """Ticks k0 … N−1 of one run (module doc); returns the next tick, early when fewer than ``room`` rows are
-    left in the cabinet's event buffer (the caller formats them and goes on). ``noise``, ``burst``: (N, n)
-    standard normals of the encoder noise and of the noise bursts; ``q``, ``u``: (n,) scratch."""
+    left in the cabinet's event buffer (the caller formats them and goes on). ``h*``: struct handles
+    (:meth:`~parasync_core.structs.Struct.handle`); ``noise``, ``burst``: (N, n) standard normals of the encoder
+    noise and of the noise bursts; ``q``, ``u``: (n,) scratch."""
+    ps, p, cs, cp, ctl, g, model, row = hps[0], hp[0], hcs[0], hcp[0], hctl[0], hg[0], hmodel[0], hrow[0]
     n = q.shape[0]
     m = rec.x_true.shape[1]
     N = rec.q_meas.shape[0]
@@ -51,16 +79,48 @@ def simulate(ps, p, cs, cp, ctl, g, model, row, ref, noise, burst, q, u, rec, k0
             return k
         for i in range(m):
             rec.x_true[k, i] = ps.y[i]
-        measure(ps, p, noise[k], q)
         load_row(ref, k, row)
-        cabinet_read(cs, cp, k, q, row.q, True, burst[k])
+        sense(ps, p, cs, cp, k, noise[k], burst[k], row.q, True, q)
         for i in range(n):
             rec.q_meas[k, i] = q[i]
         control_step(ctl, g, model, row, q, p.servo_period, u)
         for i in range(n):
             rec.command[k, i] = u[i]
-        cabinet_drive(cs, cp, k, u, True)
-        transition(ps, p, cs.u_out, cs.drive)
+        actuate(ps, p, cs, cp, k, u, True)
         for i in range(n):
             rec.applied[k, i] = ps.applied[i]
     return N
+
+
+class Rig:
+    """The plant and its cabinet, tick by tick on ``engine``: what the plant node runs (:func:`sense`, the
+    controller's answer, :func:`actuate`), with the cabinet's events and services."""
+
+    def __init__(self, setup, engine: str | None = None) -> None:
+        from .. import kernels
+        from .cabinet import Cabinet
+        from .plant import Plant
+        self.engine = engine or setup.engine
+        self.plant = Plant(setup, self.engine)
+        self.cabinet = Cabinet(setup.safety, setup.n_joints, setup.servo_period, setup.params.lsb, self.engine)
+        self.run = kernels.build(self.engine, {'sense': sense_entry, 'actuate': actuate_entry},
+                                 setup.platform.kernels, f'{setup.platform.name}_rig')
+        self.args = (self.plant.ps, self.plant.p, self.cabinet.cs, self.cabinet.cp)
+        n = setup.n_joints
+        self._zeros = np.zeros(n)
+
+    def sense(self, k: int, z=None, zb=None, q_ref=None) -> np.ndarray:
+        """The encoder reading of tick k after the cabinet's checks (a new array)."""
+        q = np.empty(len(self._zeros))
+        zeros = self._zeros
+        has_ref = q_ref is not None
+        self.run['sense'](*self.args, k, zeros if z is None else z, zeros if zb is None else zb,
+                          q_ref if has_ref else zeros, has_ref, q)
+        self.cabinet.collect()
+        return q
+
+    def actuate(self, k: int, u=None) -> None:
+        """Apply the command of tick k (None: none came) and advance one period."""
+        has_u = u is not None
+        self.run['actuate'](*self.args, k, np.asarray(u, dtype=float) if has_u else self._zeros, has_u)
+        self.cabinet.collect()

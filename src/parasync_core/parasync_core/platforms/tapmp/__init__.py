@@ -11,8 +11,8 @@ from ..base import Platform, Units
 from . import dynamics, kinematics, params, trajectory
 
 
-def run_info(body, geometry) -> dict:
-    """What the analysis needs of the rig: the platform width for FK(q) (eq. 1)."""
+def run_info(body) -> dict:
+    """What the analysis needs of the rig (``body``: the plant's): the platform width for FK(q) (eq. 1)."""
     return {'L1': body.L1}
 
 
@@ -39,5 +39,5 @@ PLATFORM = Platform(
     defaults={'servo_period': 1e-4, 'substeps': 1, 'coulomb_velocity': 1e-4, 'chunk_points': 500},
     plant_body=params.plant_body, path=params.path_from, geometry=params.geometry_from, model=params.model_from,
     command_mass_matrix=params.command_mass_matrix, check_path=params.check_path, check_poses=params.check_poses,
-    run_info=run_info, task_errors=task_errors,
+    run_info=run_info, task_errors=task_errors, stats=('std', 'mae'),
 )

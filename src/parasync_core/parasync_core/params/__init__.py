@@ -1,0 +1,1 @@
+"""Parameters declared as data and the reader that validates ROS 2 parameter files against them."""

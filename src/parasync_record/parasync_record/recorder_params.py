@@ -1,0 +1,35 @@
+"""The recorder node's parameters, declared as data (``parasync_core.params.declare``): the node declares them
+with their descriptors, ``parasync-sim --check`` validates a file's ``recorder`` section with them."""
+from __future__ import annotations
+
+from parasync_core import topics as tp
+from parasync_core.params.declare import Declarations, Param
+
+
+from .bag_writer import DEFAULT_CHUNK_SIZE
+
+DEFAULT_QUEUE_DEPTH = 10000         # reader history per topic: ≥ 3 s of the graph's ≈ 3,000 messages/s per topic
+
+RECORDER = Declarations.of([
+    Param('output', 'string', None, '', 'path of the .mcap bag to write'),
+    Param('topics', 'string_array', tuple(tp.TYPES), '', 'topics to record', choices=tuple(tp.TYPES)),
+    Param('stop_on_complete', 'bool', True, '', 'close and exit once every expected node announced its counts and '
+          'they are all recorded'),
+    Param('expect_nodes', 'string_array', ('plant', 'controller', 'trajectory'), '', 'nodes whose "published" event '
+          'ends the run', choices=('plant', 'controller', 'trajectory')),
+    Param('timeout', 'double', 30.0, 's', 'wall time without any message after which the recorder closes the bag '
+          'and exits', low=0.0, open_low=True, high=1e6),
+    Param('chunk_size', 'integer', DEFAULT_CHUNK_SIZE, 'bytes', 'MCAP chunk size (a killed recorder loses at most '
+          'the open chunk)', low=1024, high=1 << 30),
+    Param('queue_depth', 'integer', DEFAULT_QUEUE_DEPTH, '', "history depth of each subscription (at least the "
+          "topic's own): unread messages the recorder can fall behind by before DDS drops the oldest",
+          low=1, high=1_000_000),
+    Param('stream_reliability', 'string', 'reliable', '', "QoS of the recorder's readers of the per-tick streams "
+          '(/clock, /joint_states, /joint_commands): a reliable reader in another process costs the lock-step '
+          'loop ≈ 20–50 µs per publish, a best-effort one less but may drop what it cannot keep up with',
+          choices=('reliable', 'best_effort')),
+    Param('flush_every', 'double', 0.5, 's', 'wall time between forced chunk flushes: a killed recorder loses at '
+          'most this much (0: flush only when a chunk is full)', low=0.0, high=3600.0),
+    Param('batch_ms', 'double', 2.0, 'ms', 'after taking messages, sleep this long before the next take (0: take '
+          'as soon as data arrive)', low=0.0, high=1000.0),
+])

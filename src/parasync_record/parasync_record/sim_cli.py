@@ -1,0 +1,90 @@
+"""``parasync-sim``: validate configurations, or run them in-process and print the error statistics.
+
+    parasync-sim --check CONFIG.yaml [...]           validate only (exit 2 with the offending file/node/key)
+    parasync-sim CONFIG.yaml [...] [--save RUN.npz] [--bag RUN.mcap] [--engine numpy|numba]
+
+Statistics in the layout of the platform's paper (000: STD and MAE in µm; 001: RMSE in degrees). ``--bag`` writes
+the run as a bag with the node graph's topics, so that ``parasync-analyze`` evaluates in-process and graph runs
+the same way. ``--check`` validates every node's section, the recorder's and the ``graph.*`` keys included: what
+it accepts, the nodes accept.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+from parasync_core import metrics
+from parasync_core.params.reader import ConfigError, Reader, load_param_files
+from parasync_core.setups import declarations, load_run, platform_of
+from parasync_core.sim import runner
+from parasync_core.timeseries import TimeSeries
+
+from .recorder_params import RECORDER
+
+
+def summary_table(ts: TimeSeries, platform) -> str:
+    """The run's error statistics in its platform's units and its paper's statistics."""
+    task = platform.task_errors(ts.x_ref, ts.q_meas, ts.meta['rig']) if platform.task_errors else None
+    summary = metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, task))
+    unit, f = platform.units.display
+    rows = []
+    for group, values in summary.items():
+        if group == 'task':
+            scale = np.array([s for _, s in platform.units.task_display])
+            units = ', '.join(u for u, _ in platform.units.task_display)
+        else:
+            scale, units = f, unit
+        stats = '  '.join(f'{s.upper()} {np.round(np.array(values[s]) * scale, 4)}' for s in platform.stats)
+        rows.append(f'{group:16s} {stats}  [{units}]')
+    return '\n'.join(rows)
+
+
+def check(paths: list[str]):
+    """The run configuration of ``paths``, every section validated (ConfigError naming file, node, key)."""
+    cfg = load_run(paths)
+    flat = load_param_files(paths)['recorder']
+    platform = platform_of(flat)
+    Reader(flat, declarations('recorder', platform) + RECORDER, platform.n_joints).check_unknown()
+    return cfg
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='parasync-sim', description=__doc__.split('\n')[0])
+    ap.add_argument('configs', nargs='+', help='ROS 2 parameter files, merged in order')
+    ap.add_argument('--check', action='store_true', help='validate the configuration and exit')
+    ap.add_argument('--save', help='write the time series to this .npz')
+    ap.add_argument('--bag', help='write the run as an MCAP bag with the graph topics')
+    ap.add_argument('--engine', choices=runner.ENGINES, default='numpy',
+                    help='numpy: the kernels in CPython (the reference path); numba: compiled (same numbers)')
+    a = ap.parse_args(argv)
+    try:
+        cfg = check(a.configs)
+    except (ConfigError, OSError) as exc:
+        print(f'parasync-sim: configuration error: {exc}', file=sys.stderr)
+        return 2
+    law = cfg.controller.law.name
+    if a.check:
+        print(f'parasync-sim: {len(a.configs)} file(s) OK: {cfg.plant.platform.name}, law {law}, '
+              f'{cfg.plant.ticks} ticks')
+        return 0
+    t0 = time.perf_counter()
+    ts = runner.run(cfg, engine=a.engine)
+    wall = time.perf_counter() - t0
+    sim = cfg.plant.ticks * cfg.plant.servo_period
+    print(f'{law}: {cfg.plant.ticks} ticks, {sim:.3f} s simulated in {wall:.2f} s ({sim / wall:.2f}× real time, '
+          f'{a.engine})')
+    print(summary_table(ts, cfg.plant.platform))
+    if a.save:
+        ts.save(a.save)
+    if a.bag:
+        from .export import write_timeseries_bag
+        write_timeseries_bag(ts, a.bag, law, cfg.sources)
+        print(f'bag: {a.bag}')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
