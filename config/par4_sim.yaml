@@ -31,7 +31,7 @@
 
 plant:
   ros__parameters:
-    body:                         # assumed (001 gives no masses): parasync_core/par4/dynamics.py
+    body:                         # assumed (001 gives no masses): parasync_core/platforms/par4/dynamics.py
       arm_mass: 0.7               # kg, aluminium upper arm with hub and elbow fitting
       arm_com: 0.09               # m from the motor axis
       arm_inertia: 8.0e-3         # kg·m² about the motor axis (without motor and gear)
@@ -55,6 +55,7 @@ plant:
     substeps: 2                   # RK4 steps per servo period
     start: on_trajectory
     seed: 1
+    engine: numba                 # the plant's kernels compiled (numpy: run by CPython; the same numbers, tested)
     safety:                       # the cabinet (README "Cabinet safety"), in rad at the arm
       following_warning: [0.0087, 0.0087, 0.0087, 0.0087]   # 0.5°
       following_fatal: [0.0873, 0.0873, 0.0873, 0.0873]     # 5°: amplifiers off (an unstable run trips)
@@ -67,6 +68,7 @@ plant:
 controller:
   ros__parameters:
     law: spd_tde                  # pd | spd | spd_tde (001); apd_dc | sc_dc | sc_tde (config/laws/*.yaml)
+    engine: numba                 # the law's kernels compiled (numpy: run by CPython; the same numbers, tested)
     command_limit: [8.0, 8.0, 8.0, 8.0]   # V: the amplifier's analog torque input range (TDE sees the clipped value)
     model:                        # the controller's nominal robot (CAD values, no payload): eq. 25 check
       body: {arm_mass: 0.7, arm_com: 0.09, arm_inertia: 8.0e-3, forearm_mass: 0.2, elbow_fraction: 0.5,

@@ -44,7 +44,7 @@ plant:
     command_delay: 1              # servo periods of computation delay (command k applied from t_(k+1))
     start: on_trajectory          # on_trajectory | at_rest
     seed: 1
-    engine: numba                 # per-tick transition compiled (equal to plant.transition bit for bit, tested)
+    engine: numba                 # the plant's kernels compiled (numpy: run by CPython; the same numbers, tested)
     safety:                       # the cabinet's supervision (README "Cabinet safety"); none trips in a healthy run
       following_warning: [5.0e-5, 5.0e-5, 5.0e-5]   # m, warning level of |q_d − q| (PMAC Ixx12)
       following_fatal: [5.0e-4, 5.0e-4, 5.0e-4]     # m, fatal level: amplifiers off (PMAC Ixx11)
@@ -60,8 +60,8 @@ plant:
 
 controller:
   ros__parameters:
-    law: sc_dc                    # apd_dc | sc_dc (pd | spd | spd_tde | sc_tde: see issue 4)
-    engine: numba                 # per-tick law compiled (equal to Controller.step bit for bit, tested)
+    law: sc_dc                    # apd_dc | sc_dc | pd | spd | spd_tde | sc_tde (parasync_core.control.laws)
+    engine: numba                 # the law's kernels compiled (numpy: run by CPython; the same numbers, tested)
     model: {mp: 1.835, m1: 4.776, m2: 1.946, m3: 4.775, Iy: 7.768e-3, L1: 0.09, g: 9.8}  # identified (000 Sec. 3)
     model_form: eq13              # the controller computes M(x), C(x, ẋ) with eq 13 as printed
     command_limit: [300.0, 300.0, 300.0]

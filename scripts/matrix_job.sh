@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every controller on both platforms (issue 4, item 8): PD, SPD, SPD–TDE, APD–DC, SC–DC and SC–TDE on the TAPMP
+# Every controller on both platforms: every law of the registry (parasync_core.control.laws) on the TAPMP
 # (its default experiment) and on the Par4 (case studies 1–3), one bag per cell, then the comparison matrix.
 #
 #   scripts/matrix_job.sh [--in-process] [CONFIG.yaml ...]
@@ -21,13 +21,13 @@ cell() { # cell NAME CONFIG...
   local name=$1; shift
   echo "=== $name ==="
   if [ $inprocess -eq 1 ]; then
-    "$root/.venv/bin/parasync-sim" "$@" --bag "$run/$name.mcap" >/dev/null
+    "$root/.venv/bin/parasync-sim" --engine numba "$@" --bag "$run/$name.mcap" >/dev/null
   else
     "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/$name.mcap" "$@"
   fi
   bags+=("$run/$name.mcap")
 }
-laws="pd spd spd_tde apd_dc sc_dc sc_tde"
+laws=$("$root/.venv/bin/python" -c "from parasync_core.control.laws import LAWS; print(*LAWS)")   # every registered law
 for law in $laws; do
   cell "tapmp_default_$law" "$root/config/tapmp_sim.yaml" "$root/config/laws/$law.yaml" "$@"
 done

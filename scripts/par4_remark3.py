@@ -13,11 +13,14 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from parasync_core import config, metrics, runner
+from parasync_core import metrics
+from parasync_core.setups import load_run
+from parasync_core.sim import runner
 
 ROOT = Path(__file__).resolve().parents[1]
 #: 001 Table 4 (case 1), synchronization RMSE [deg] of PD and SPD: SPD's mean reduction is the stopping rule
@@ -27,13 +30,13 @@ TARGET = float(np.mean(1.0 - TABLE4_SPD / TABLE4_PD))
 
 
 def rmse_deg(paths: list[str], beta: float, duration: float) -> tuple[float, float]:
-    """Mean tracking and synchronization RMSE [deg] of SPD with β₂ = ``beta``."""
-    cfg = config.load_run(paths)
-    gains = dict(cfg.controller.parts['gains'], beta=np.full(4, beta))
-    ctrl = dataclasses.replace(cfg.controller, parts=dict(cfg.controller.parts, gains=gains))
-    plant = dataclasses.replace(cfg.plant, duration=duration)
-    ref = dataclasses.replace(cfg.reference, duration=duration)
-    ts = runner.run(dataclasses.replace(cfg, plant=plant, controller=ctrl, reference=ref))
+    """Mean tracking and synchronization RMSE [deg] of SPD with β₂ = ``beta`` (compiled engine)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        overlay = Path(tmp) / 'duration.yaml'
+        overlay.write_text(f'/**: {{ros__parameters: {{duration: {duration!r}}}}}\n')
+        cfg = load_run([*paths, str(overlay)])
+    values = dict(cfg.controller.values, beta=(beta,) * len(cfg.controller.values['beta']))
+    ts = runner.run(dataclasses.replace(cfg, controller=cfg.controller.with_gains(values)), 'numba')
     s = metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas))
     return tuple(float(np.degrees(np.mean(s[g]['rmse']))) for g in ('tracking', 'synchronization'))
 

@@ -54,7 +54,7 @@ def ctrl_c(p: subprocess.Popen) -> None:
 def assert_graph_equals_in_process_with_engines(tmp: Path, plant: str, controller: str) -> None:
     """A 0.1 s SC–DC graph run with the given node engines equals the in-process runner (numpy) bit for bit."""
     import numpy as np
-    from parasync_core import runner
+    from parasync_core.sim import runner
     from parasync_record import analysis
     engine = tmp / 'engine.yaml'
     engine.write_text(f'plant:\n  ros__parameters:\n    engine: {plant}\n'

@@ -16,7 +16,7 @@ import pytest
 
 from parasync_core import metrics
 from parasync_core import topics as tp
-from parasync_core.tapmp import kinematics as kin
+from parasync_core.platforms.tapmp import kinematics as kin
 from parasync_core.timeseries import TimeSeries
 from parasync_record import analysis, analyze, bag_reader, report
 from parasync_record.bag_writer import BagWriter
@@ -29,18 +29,32 @@ APD = {'c': [4e-6, 8e-6, 2e-6], 'a': [1e-6, 2e-6, 0.5e-6]}
 SC = {'c': [1e-6, 2e-6, 1e-6], 'a': [0.5e-6, 0.5e-6, 0.25e-6]}
 
 
+def joint_reference(x, xd, xdd, L1):
+    """q = IK(x), q̇ = J ẋ, q̈ = J ẍ + J̇ ẋ (000 eq. 2–4) of rows of task motion (the platform's kernel, per row)."""
+    q, qd, qdd = (np.zeros_like(x) for _ in range(3))
+    geometry, ws = kin.Geometry(L1), np.zeros(9)
+    for k in range(len(x)):
+        kin.joint_motion(x[k], xd[k], xdd[k], geometry, q[k], qd[k], qdd[k], ws)
+    return q, qd, qdd
+
+
+def forward(q, L1):
+    """FK(q) (000 eq. 1) of rows of joint positions."""
+    return np.array([kin.forward(q1, q2, q3, L1) for q1, q2, q3 in np.asarray(q).tolist()]).reshape(-1, 3)
+
+
 def synthetic(c, a, law='sc_dc', seed=0) -> TimeSeries:
     t = np.arange(N) * TS
     w = 2 * np.pi * 0.4
     x = np.stack([0.01 * np.sin(w * t), -0.01 + 0.01 * np.cos(w * t), np.radians(5) * np.sin(w * t)], axis=1)
     xd = np.stack([0.01 * w * np.cos(w * t), -0.01 * w * np.sin(w * t), np.radians(5) * w * np.cos(w * t)], axis=1)
     xdd = -w * w * np.stack([x[:, 0], x[:, 1] + 0.01, x[:, 2]], axis=1)
-    q, qd, qdd = kin.joint_reference(x, xd, xdd, L1)
+    q, qd, qdd = joint_reference(x, xd, xdd, L1)
     sign = (-1.0) ** np.arange(N)
     e = np.asarray(c) + np.asarray(a) * sign[:, None]
     rng = np.random.default_rng(seed)
     return TimeSeries(t, q - e, q, qd, qdd, x, xd, xdd, rng.normal(size=(N, 3)), rng.normal(size=(N, 3)),
-                      kin.forward(q, L1), meta={'law': law, 'L1': L1, 'servo_period': TS, 'sources': ['syn.yaml']})
+                      forward(q, L1), meta={'law': law, 'rig': {'L1': L1}, 'servo_period': TS, 'sources': ['syn.yaml']})
 
 
 @pytest.fixture(scope='module')
@@ -66,7 +80,8 @@ def test_load_run_round_trip(bags):
         assert np.isnan(r.applied[-1]).all()
         assert np.isnan(r.x_true).all()
         m = r.meta
-        assert (m['law'], m['L1'], m['servo_period'], m['sources'], m['ticks']) == (law, L1, TS, ['syn.yaml'], N)
+        assert (m['law'], m['rig'], m['servo_period'], m['sources'], m['ticks']) == \
+            (law, {'L1': L1}, TS, ['syn.yaml'], N)
         assert m['truncated'] is False and m['run_complete'] is True
         assert m['warnings'] == []
         assert m['alignment']['used_ticks'] == N and m['alignment']['ticks_without_applied'] == 1
@@ -107,7 +122,7 @@ def test_exported_bag_has_graph_topics_stamps_and_events(bags):
     kinds = [e['event'] for e in events]
     assert kinds == ['run_info', 'controller_info', 'published', 'published', 'published', 'run_complete']
     assert events[0] == {'event': 'run_info', 'node': 'plant', 'servo_period': TS, 'ticks': N, 'n_joints': 3,
-                         'L1': L1, 'platform': 'tapmp', 'sources': ['syn.yaml']}
+                         'rig': {'L1': L1}, 'platform': 'tapmp', 'sources': ['syn.yaml']}
     assert events[1] == {'event': 'controller_info', 'node': 'controller', 'law': 'apd_dc'}
     assert events[-1] == {'event': 'run_complete', 'node': 'plant', 'ticks': N}
 
@@ -118,7 +133,7 @@ def test_analyse_equals_metrics_summary(bags):
     runs, paths = bags
     for law, ts in runs.items():
         got = analysis.analyse(paths[law])
-        want = metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref, L1))
+        want = metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref - forward(ts.q_meas, L1)))
         assert set(want) == {'tracking', 'synchronization', 'task'}
         for g in want:
             for s in want[g]:
@@ -322,7 +337,7 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
 @pytest.mark.skipif(not (CONFIG / 'laws' / 'sc_dc.yaml').exists(), reason='no run configuration')
 def test_in_process_runs_through_bags(tmp_path):
-    from parasync_core.runner import run_files
+    from parasync_core.sim.runner import run_files
 
     short = tmp_path / 'short.yaml'
     short.write_text('/**:\n  ros__parameters:\n    duration: 0.03\n')
@@ -331,7 +346,8 @@ def test_in_process_runs_through_bags(tmp_path):
         ts = run_files([str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / f'{law}.yaml'), str(short)])
         bag = write_timeseries_bag(ts, tmp_path / f'{law}.mcap', ts.meta['law'], ts.meta['sources'])
         got = analysis.analyse(bag)
-        want = metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref, ts.meta['L1']))
+        task = ts.x_ref - forward(ts.q_meas, ts.meta['rig']['L1'])
+        want = metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, task))
         for g in want:
             for s in want[g]:
                 np.testing.assert_allclose(got[g][s], want[g][s], rtol=1e-12, atol=1e-18)

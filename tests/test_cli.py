@@ -1,7 +1,7 @@
 """parasync-sim: validation only, and a run saved with either engine gives the same arrays."""
 import numpy as np
 
-from parasync_core.cli import main
+from parasync_record.sim_cli import main
 from parasync_core.timeseries import TimeSeries
 
 from conftest import CONFIG
@@ -20,4 +20,4 @@ def test_check_and_both_engines_save_identical_runs(tmp_path, capsys):
     bad = tmp_path / 'bad.yaml'
     bad.write_text('plant: {ros__parameters: {seed: 1.5}}\n')
     assert main([*files, str(bad), '--check']) == 2
-    assert 'bad.yaml: plant.seed: expected int' in capsys.readouterr().err
+    assert 'bad.yaml: plant.seed: expected an integer' in capsys.readouterr().err

@@ -28,7 +28,7 @@ def test_colcon_build_and_run_installed_executables(tmp_path):
     run_env = {**env, 'PYTHONPATH': os.pathsep.join(str(next((install / p / 'lib').glob('python*/site-packages')))
                                                    for p in pkgs)}
     config = install / 'parasync_plant' / 'share' / 'parasync_plant' / 'config'
-    check = subprocess.run([str(install / 'parasync_core' / 'lib' / 'parasync_core' / 'parasync-sim'), '--check',
+    check = subprocess.run([str(install / 'parasync_record' / 'lib' / 'parasync_record' / 'parasync-sim'), '--check',
                             str(config / 'tapmp_sim.yaml'), str(config / 'laws' / 'apd_dc.yaml')],
                            env=run_env, capture_output=True, text=True, timeout=60)
     assert check.returncode == 0 and 'law apd_dc, 25000 ticks' in check.stdout, check.stderr
@@ -38,4 +38,5 @@ def test_colcon_build_and_run_installed_executables(tmp_path):
                            '--params-file', str(config / 'tapmp_sim.yaml'), '--params-file', str(bad)],
                           env=run_env, capture_output=True, text=True, timeout=60)
     assert node.returncode == 2
-    assert 'bad.yaml: plant.viscous: expected 3 numbers' in node.stderr
+    assert 'bad.yaml: plant.viscous: expected one per joint: finite numbers ≥ 0 [N·s/m], got [1.0, 2.0]' in \
+        node.stderr

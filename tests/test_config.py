@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from parasync_core.config import ConfigError, load_run
+from parasync_core.params.reader import ConfigError
+from parasync_core.setups import load_run
 
 from conftest import CONFIG
 
@@ -11,27 +12,30 @@ BASE = str(CONFIG / 'tapmp_sim.yaml')
 
 def test_default_config_loads_paper_gains_in_si():
     cfg = load_run([BASE])
-    g = cfg.controller.parts['gains']
-    assert cfg.controller.law == 'sc_dc'
+    g = cfg.controller.values
+    assert cfg.controller.law.name == 'sc_dc'
     np.testing.assert_array_equal(g['lambda_p'], [8000, 8000, 8850])
     np.testing.assert_array_equal(g['B'], [0.0005, 8.1, 1.5])
+    np.testing.assert_array_equal(cfg.controller.gains.feedback.lambda_p, [8000, 8000, 8850])   # what the law reads
+    np.testing.assert_array_equal(cfg.controller.gains.shaper.b, [0.0005, 8.1, 1.5])
     assert cfg.plant.params.servo_period == 1e-4 and cfg.plant.ticks == 25000
-    assert cfg.plant.params.encoder_lsb == 1e-7
-    assert cfg.controller.parts['model'].m2 == 1.946      # identified, not the plant's true 2.03
+    assert cfg.plant.params.lsb == 1e-7
+    assert cfg.controller.model.m2 == 1.946      # identified, not the plant's true 2.03
     assert cfg.plant.params.body.m2 == 2.03
 
 
 def test_law_overlay_overrides_the_base_file():
-    assert load_run([BASE, str(CONFIG / 'laws' / 'apd_dc.yaml')]).controller.law == 'apd_dc'
+    assert load_run([BASE, str(CONFIG / 'laws' / 'apd_dc.yaml')]).controller.law.name == 'apd_dc'
 
 
 @pytest.mark.parametrize('overlay,message', [
-    ('plant: {ros__parameters: {viscous: [1.0, 2.0]}}', 'plant.viscous: expected 3 numbers'),
-    ('plant: {ros__parameters: {seed: "one"}}', 'plant.seed: expected int'),
+    ('plant: {ros__parameters: {viscous: [1.0, 2.0]}}', 'plant.viscous: expected one per joint: finite numbers'),
+    ('plant: {ros__parameters: {seed: "one"}}', 'plant.seed: expected an integer'),
     ('plant: {ros__parameters: {frobnicate: 1}}', 'plant.frobnicate: unknown parameter'),
-    ('plant: {ros__parameters: {start: sideways}}', "plant.start: expected 'on_trajectory' or 'at_rest'"),
+    ('plant: {ros__parameters: {start: sideways}}', 'plant.start: expected one of on_trajectory, at_rest'),
     ('controller: {ros__parameters: {law: lqr}}', 'controller.law: expected one of'),
-    ('controller: {ros__parameters: {gains: {sc_dc: {D: [200, -1, 200]}}}}', 'controller.gains.sc_dc.D: every value must be > 0'),
+    ('controller: {ros__parameters: {gains: {sc_dc: {D: [200, -1, 200]}}}}',
+     'controller.gains.sc_dc.D: expected one per joint: finite numbers > 0'),
     ('controller: {ros__parameters: {gains: {sc_dc: {gamma: 1}}}}', 'controller.gains.sc_dc.gamma: unknown parameter'),
     ('controller: {ros__parameters: {servo_period: 2.0e-4}}', 'differs from the plant'),
     ('tracker: {ros__parameters: {a: 1}}', "unknown node section 'tracker'"),
@@ -51,16 +55,16 @@ def test_experiment_overlay_has_section_6_2_reference_and_eq_42_43_gains():
     apd = load_run([BASE, str(CONFIG / 'tapmp_experiment.yaml'), str(CONFIG / 'laws' / 'apd_dc.yaml')])
     assert sc.plant.trajectory.frequency == sc.plant.trajectory.b_frequency == 0.18
     assert sc.plant.ticks == 55560
-    g = sc.controller.parts['gains']
+    g = sc.controller.values
     np.testing.assert_array_equal(g['lambda_p'], [3.8, 3.0, 4.0])
     np.testing.assert_array_equal(g['D'], [50, 50, 50])
-    np.testing.assert_array_equal(apd.controller.parts['gains']['kv'], [30, 30, 28])   # eq 43: k_v = Λ_v
+    np.testing.assert_array_equal(apd.controller.values['kv'], [30, 30, 28])   # eq 43: k_v = Λ_v
 
 
 @pytest.mark.parametrize('law', ['spd_tde', 'sc_tde'])
 def test_tapmp_tde_laws_check_eq_25_at_start_up(tmp_path, law):
     ok = load_run([BASE, str(CONFIG / 'laws' / f'{law}.yaml')])
-    assert 0.5 < ok.controller.parts['tde_condition'] < 1.0        # M̄ = 3 kg against M_q ≈ 6.9 kg at home
+    assert 0.5 < ok.controller.tde_condition < 1.0        # M̄ = 3 kg against M_q ≈ 6.9 kg at home
     bad = tmp_path / 'bad.yaml'
     bad.write_text(f'controller: {{ros__parameters: {{gains: {{{law}: {{M_bar: [20.0, 3.0, 3.0]}}}}}}}}\n')
     with pytest.raises(ConfigError) as exc:

@@ -1,21 +1,26 @@
 """Each control law's command on hand-computed ticks (000 eq. 15–26, 38–39; 001 eq. 11–23)."""
+import math
+
 import numpy as np
 import pytest
 
-from parasync_core.config import ControllerSetup, build_controller
+from parasync_core import setups
 from parasync_core.control import errors as err
-from parasync_core.control.controller import Reference
-from parasync_core.tapmp import dynamics as dyn
-from parasync_core.tapmp import kinematics as kin
+from parasync_core.control.controller import Controller, Reference
+from parasync_core.params.reader import Flat
+from parasync_core.platforms.tapmp import kinematics as kin
+from parasync_core.platforms.tapmp.params import IDENTIFIED
 
 DT = 1e-4
-P = dyn.TapmpParams()
+P = dict(IDENTIFIED)          # the controller's model: the identified parameters of 000 Section 5.1
+T3 = np.array([[1, -1, 0], [0, 1, -1], [-1, 0, 1]])          # e_s = T e in ring order (000 eq. 18, 001 eq. 12)
 
 
-def make(law, **gains):
-    return build_controller(ControllerSetup(law, DT, {'gains': {k: np.asarray(v, float) for k, v in gains.items()},
-                                                      'model': P, 'model_form': 'eq13',
-                                                      'command_limit': np.full(3, np.inf)}))
+def make(law, command_limit=math.inf, **gains):
+    values = {'law': law, 'servo_period': DT, 'model_form': 'eq13', 'command_limit': [command_limit] * 3,
+              **{f'model.{k}': v for k, v in P.items()},
+              **{f'gains.{law}.{k}': [float(x) for x in v] for k, v in gains.items()}}
+    return Controller(setups.controller_from(Flat('controller', values)), 'numpy')
 
 
 def ref(q, qd=(0, 0, 0), qdd=(0, 0, 0), xd=(0, 0, 0), xdd=(0, 0, 0)):
@@ -25,15 +30,19 @@ def ref(q, qd=(0, 0, 0), qdd=(0, 0, 0), xd=(0, 0, 0), xdd=(0, 0, 0)):
 
 def gravity_hold():
     """u_d at the home pose at rest: J⁻ᵀ G with (√3/3)(f1 − f3) = mp g, f1 + f3 = 0, f2 = 0 (eq. 14)."""
-    f1 = P.mp * P.g / (2 * np.sqrt(3) / 3)
+    f1 = P['mp'] * P['g'] / (2 * np.sqrt(3) / 3)
     return np.array([f1, 0.0, -f1])
 
 
 def test_sync_error_and_deviation_ring_order_for_three_and_four_joints():
     e = np.array([1.0, 2.0, 4.0])
-    np.testing.assert_array_equal(err.synchronization_error(e), [-1.0, -2.0, 3.0])       # eq 18
-    np.testing.assert_array_equal(err.sync_deviation(err.synchronization_error(e)), [-4.0, -1.0, 5.0])  # eq 21
-    np.testing.assert_array_equal(err.sync_matrix(4), [[1, -1, 0, 0], [0, 1, -1, 0], [0, 0, 1, -1], [-1, 0, 0, 1]])
+    np.testing.assert_array_equal(err.synchronization_error(e), [-1.0, -2.0, 3.0])                   # eq 18
+    np.testing.assert_array_equal([err.sync_error(e, i) for i in range(3)], [-1.0, -2.0, 3.0])      # the kernel
+    np.testing.assert_array_equal([err.deviation(e, i) for i in range(3)], [-4.0, -1.0, 5.0])       # eq 21
+    # four joints: e_s = T e with T the ring matrix; column j of T is e_s of the unit error of joint j
+    T4 = [[1, -1, 0, 0], [0, 1, -1, 0], [0, 0, 1, -1], [-1, 0, 0, 1]]
+    np.testing.assert_array_equal(err.synchronization_error(np.eye(4)).T, T4)
+    np.testing.assert_array_equal([[err.sync_error(row, i) for row in np.eye(4)] for i in range(4)], T4)
 
 
 def test_apd_dc_first_tick_is_pd_on_tracking_error_plus_gravity_compensation():
@@ -58,14 +67,17 @@ def test_sc_dc_two_ticks_by_hand():
     q1 = np.array([1e-6, 0, 0])
     e1 = e0 - q1
     ed1 = qd_ref - q1 / DT
-    c1 = err.sync_deviation(err.synchronization_error(e1))
+    es1 = T3 @ e1
+    c1 = es1 - np.roll(es1, 1)                                           # c_i = e_s,i − e_s,(i−1) (eq 21)
     I1 = I0 + c1 * DT
     n1 = (ed1 + b * c1) + d * (e1 + b * I1)                             # eq 24
     u1 = lv * n1 + lp * c1                                               # eq 25 feedback part
     got = c.step(q1, ref(e0, qd=qd_ref), DT)
-    x1 = kin.forward(q1, P.L1)
-    xd1 = np.linalg.solve(kin.jacobian(x1, P.L1), q1 / DT)                # ẋ = J⁻¹ q̇ (eq. 3)
-    ud1 = dyn.feedforward(x1, xd1, np.zeros(3), np.zeros(3), P, 'eq13')  # eq 26 at the measured pose
+    x1 = np.array(kin.forward(*q1, P['L1']))                             # the pose the encoders imply (eq. 1)
+    J1 = np.zeros(9)
+    kin.jacobian(np.cos(x1[2]), np.sin(x1[2]), P['L1'], J1)
+    # eq 26 at the measured pose with ẋ_d = ẍ_d = 0: M ẍ_d + C ẋ_d vanish, u_d = J⁻ᵀ(x) G
+    ud1 = np.linalg.solve(J1.reshape(3, 3).T, [0.0, P['mp'] * P['g'], 0.0])
     np.testing.assert_allclose(got, u1 + ud1, rtol=1e-12)
 
 
@@ -90,7 +102,7 @@ def test_spd_tde_uses_previous_command_and_backward_acceleration():
     q1 = np.array([1e-7, 0, 0])
     u1 = c.step(q1, r, DT)
     e1, ed1 = np.array([1e-3, 0, 0]) - q1, -q1 / DT
-    S = np.eye(3) + np.diag(beta) @ err.sync_matrix(3)
+    S = np.eye(3) + np.diag(beta) @ T3
     qdd1 = np.zeros(3)                                                   # only two samples yet: q̈ = 0
     expected = M * (kp * (S @ e1) + kd * (S @ ed1)) + M * r.qdd + u0 - M * qdd1
     np.testing.assert_allclose(u1, expected, rtol=1e-12)
@@ -103,9 +115,7 @@ def test_spd_tde_uses_previous_command_and_backward_acceleration():
 
 
 def test_command_limit_clips_and_tde_sees_the_clipped_command():
-    c = build_controller(ControllerSetup('pd', DT, {'gains': {'kp': np.full(3, 1e6), 'kd': np.ones(3)},
-                                                    'model': P, 'model_form': 'eq13',
-                                                    'command_limit': np.full(3, 5.0)}))
+    c = make('pd', command_limit=5.0, kp=np.full(3, 1e6), kd=np.ones(3))
     u = c.step(np.zeros(3), ref([1.0, -1.0, 0]), DT)
     np.testing.assert_array_equal(u, [5.0, -5.0, 0.0])
     np.testing.assert_array_equal(c.previous_command, u)
@@ -129,12 +139,12 @@ def test_retune_changes_gains_and_keeps_integral_and_history():
         b.step(q, r, DT)
     stiffer = make('sc_dc', **{**g, 'lambda_v': [200] * 3})
     a.retune(stiffer)
-    np.testing.assert_array_equal(a.shaper.integral, b.shaper.integral)       # state kept
-    np.testing.assert_array_equal(a.feedback.lambda_v, [200, 200, 200])        # gain taken over
+    np.testing.assert_array_equal(a.state.integral, b.state.integral)         # state kept
+    np.testing.assert_array_equal(a.gains.feedback.lambda_v, [200, 200, 200])  # gain taken over
     q = np.full(3, 2e-7)
     ua, ub = a.step(q, r, DT), b.step(q, r, DT)
     # only Λv changed: the difference is ΔΛv · n with the same n = ė_c + D e_c (same state, same measurement)
-    s = b.last_shaped
+    s = b.state                                                                # the shaped errors of this tick
     np.testing.assert_allclose(ua - ub, 100.0 * (s.Ed + 100.0 * s.E), rtol=1e-9)
     with pytest.raises(ValueError):
         a.retune(make('pd', kp=[1] * 3, kd=[1] * 3))

@@ -9,7 +9,8 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from parasync_core import metrics, runner, topics
+from parasync_core import metrics, platforms, topics
+from parasync_core.sim import runner
 from parasync_record import analysis, bag_reader
 
 import graph_runs as gr
@@ -82,7 +83,8 @@ def test_bag_decodes_with_mcap_ros2_and_with_rclpy_serialization(graph_run):
 def test_analysis_of_the_bag_equals_core_metrics_of_the_same_arrays(graph_run):
     bag, cfgs, out = graph_run
     r = runner.run_files(cfgs)
-    expected = metrics.summary(metrics.error_series(r.t, r.q_ref, r.q_meas, r.x_ref, r.meta['L1']))
+    task = platforms.get(r.meta['platform']).task_errors(r.x_ref, r.q_meas, r.meta['rig'])
+    expected = metrics.summary(metrics.error_series(r.t, r.q_ref, r.q_meas, task))
     got = analysis.analyse(bag)
     for group, stats in expected.items():
         for stat, values in stats.items():

@@ -1,43 +1,47 @@
 """The in-process runner: determinism, stability, and the paper's headline comparison (000 Tables 1–2)."""
-import dataclasses
-import os
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
-from parasync_core import metrics, runner
-from parasync_core.config import load_run
+from parasync_core import metrics, platforms
+from parasync_core.setups import load_run
+from parasync_core.sim import runner
 
 from conftest import CONFIG
 
 BASE = str(CONFIG / 'tapmp_sim.yaml')
 
 
-def short(paths, duration=0.05, **plant):
-    cfg = load_run(paths)
-    setup = dataclasses.replace(cfg.plant, duration=duration, **plant)
-    return runner.run(dataclasses.replace(cfg, plant=setup))
+def short(tmp_path, paths, duration=0.05, engine='numpy', **plant):
+    """A run of ``paths`` cut to ``duration`` seconds, with some plant parameters overridden."""
+    f = tmp_path / 'short.yaml'
+    body = ', '.join(f'{k}: {v}' for k, v in plant.items())
+    f.write_text(f"/**: {{ros__parameters: {{duration: {duration}}}}}\nplant: {{ros__parameters: {{{body}}}}}\n")
+    return runner.run(load_run([*paths, str(f)]), engine)
 
 
-def test_same_seed_same_arrays_other_seed_other_noise():
-    a, b = short([BASE]), short([BASE])
+def test_same_seed_same_arrays_other_seed_other_noise(tmp_path):
+    a, b = short(tmp_path, [BASE]), short(tmp_path, [BASE])
     for f in ('q_meas', 'command', 'applied', 'x_true'):
         np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
-    c = short([BASE], seed=2)
+    c = short(tmp_path, [BASE], seed=2)
     assert not np.array_equal(a.q_meas, c.q_meas)
 
 
 @pytest.fixture(scope='module')
 def paper_runs():
-    """The default experiment (Section 5.2, 2.5 s at 10 kHz) with each law."""
-    return {law: runner.run_files([BASE, str(CONFIG / 'laws' / f'{law}.yaml')]) for law in ('apd_dc', 'sc_dc')}
+    """The default experiment (Section 5.2, 2.5 s at 10 kHz) with each law (compiled: engine numba)."""
+    return {law: runner.run_files([BASE, str(CONFIG / 'laws' / f'{law}.yaml')], 'numba') for law in ('apd_dc', 'sc_dc')}
 
 
 def summaries(runs):
-    return {law: metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, ts.x_ref, ts.meta['L1']))
-            for law, ts in runs.items()}
+    out = {}
+    for law, ts in runs.items():
+        task = platforms.get(ts.meta['platform']).task_errors(ts.x_ref, ts.q_meas, ts.meta['rig'])   # x_d − FK(q)
+        out[law] = metrics.summary(metrics.error_series(ts.t, ts.q_ref, ts.q_meas, task))
+    return out
 
 
 def test_sc_dc_beats_apd_dc_by_70_percent_on_every_motor(paper_runs):
@@ -66,16 +70,18 @@ def test_runs_are_stable_no_saturation_bounded_rms_force(paper_runs):
         assert np.percentile(np.abs(np.diff(ts.applied, axis=0)), 99) < 1.0
 
 
-def test_the_core_imports_and_runs_without_rclpy():
+def test_the_core_imports_and_runs_without_rclpy(tmp_path):
+    overlay = tmp_path / 'short.yaml'
+    overlay.write_text('/**: {ros__parameters: {duration: 0.01}}\n')
     code = ("import sys\n"
             "class Block:\n"
             "    def find_spec(self, name, *a):\n"
             "        if name.split('.')[0] in ('rclpy', 'rosidl_runtime_py'): raise ImportError('blocked ' + name)\n"
             "sys.meta_path.insert(0, Block())\n"
-            "import parasync_core, parasync_core.runner, parasync_core.metrics, parasync_core.topics\n"
-            f"import dataclasses; from parasync_core import config, runner\n"
-            f"cfg = config.load_run([{BASE!r}])\n"
-            "cfg = dataclasses.replace(cfg, plant=dataclasses.replace(cfg.plant, duration=0.01))\n"
+            "import parasync_core, parasync_core.sim.runner, parasync_core.metrics, parasync_core.topics\n"
+            "from parasync_core import setups\n"
+            "from parasync_core.sim import runner\n"
+            f"cfg = setups.load_run([{BASE!r}, {str(overlay)!r}])\n"
             "ts = runner.run(cfg)\n"
             "assert 'rclpy' not in sys.modules\n"
             "print(ts.q_meas.shape)\n")

@@ -4,7 +4,8 @@ import os
 
 import numpy as np
 
-from parasync_core import runner, topics
+from parasync_core import topics
+from parasync_core.sim import runner
 from parasync_record import analysis, bag_reader
 
 import graph_runs as gr
@@ -64,7 +65,8 @@ def tune_mid_run(tmp_path, monkeypatch, domain: int, read_only: dict, *overlays)
     try:
         gr.wait_for_progress(tmp_path / 'tuned.logs' / 'plant.log')
         bad = set_params(op, 'controller', {'gains.sc_dc.D': [200.0, -1.0, 200.0]})
-        assert not bad[0].successful and 'gains.sc_dc.D: every value must be > 0' in bad[0].reason
+        assert not bad[0].successful and \
+            'gains.sc_dc.D: expected one per joint: finite numbers > 0 [1/s], got [200.0, -1.0, 200.0]' in bad[0].reason
         ro = set_params(op, 'controller', read_only)
         assert not ro[0].successful and 'read-only' in ro[0].reason
         ok = set_params(op, 'controller', {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]})
@@ -90,7 +92,8 @@ def test_gain_change_mid_run_is_validated_applied_and_recorded(tmp_path, monkeyp
 def test_descriptors_carry_meaning_unit_range_and_read_only():
     import rclpy
     from rclpy.node import Node
-    from parasync_core.config import load_param_files
+    from parasync_core.params.reader import load_param_files
+    from parasync_core.setups import declarations, platform_of
     from parasync_ros.params import redeclare_described
     from conftest import CONFIG
     flat = load_param_files([str(CONFIG / 'tapmp_sim.yaml')])['plant']
@@ -100,7 +103,7 @@ def test_descriptors_carry_meaning_unit_range_and_read_only():
         node = Node('plant', context=ctx, parameter_overrides=[
             rclpy.parameter.Parameter(k, value=v) for k, v in flat.values.items()],
             automatically_declare_parameters_from_overrides=True)
-        redeclare_described(node, flat, lambda key: False)
+        redeclare_described(node, flat, declarations('plant', platform_of(flat)), lambda key: False)
         d = node.describe_parameter('substeps')
         assert d.read_only and d.integer_range[0].from_value == 1 and 'RK4' in d.description
         d = node.describe_parameter('viscous')

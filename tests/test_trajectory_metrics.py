@@ -3,25 +3,36 @@ import numpy as np
 import pytest
 
 from parasync_core import metrics
-from parasync_core.trajectory import CircleSine
+from parasync_core.platforms.tapmp import PLATFORM
+from parasync_core.platforms.tapmp import kinematics as kin
+from parasync_core.platforms.tapmp.trajectory import CircleSine, path
+
+
+def sample(tr, t):
+    """x, ẋ, ẍ of the path kernel at the times ``t``, each (len(t), 3) (or (3,) for a scalar t)."""
+    t = np.asarray(t, dtype=float)
+    out = np.zeros((3, t.size, 3))
+    for k, tk in enumerate(t.reshape(-1).tolist()):
+        path(tk, tr, out[0, k], out[1, k], out[2, k])
+    return tuple(a.reshape(t.shape + (3,)) for a in out)
 
 
 def test_circle_sine_starts_at_home_and_follows_section_5_2():
     tr = CircleSine()
-    x, xd, _ = tr.sample(0.0)
+    x, xd, _ = sample(tr, 0.0)
     np.testing.assert_allclose(x, [0, 0, 0], atol=1e-18)
     np.testing.assert_allclose(xd, [2 * np.pi * 0.4 * 0.01, 0, 2 * np.pi * 0.4 * np.deg2rad(5)], rtol=1e-14)
     t = np.linspace(0, 2.5, 1001)
-    X, Z, B = tr.sample(t)[0].T
+    X, Z, B = sample(tr, t)[0].T
     np.testing.assert_allclose(np.hypot(X - 0.0, Z + 0.01), 0.01, rtol=1e-12)
     assert B.max() == pytest.approx(np.deg2rad(5), rel=1e-4)
 
 
 def test_circle_sine_derivatives_match_finite_differences():
     tr, t, h = CircleSine(circle_phase=0.3, b_phase=1.0, b_frequency=0.7), np.linspace(0, 3, 31), 1e-5
-    x, xd, xdd = tr.sample(t)
-    np.testing.assert_allclose(xd, (tr.sample(t + h)[0] - tr.sample(t - h)[0]) / (2 * h), atol=1e-9)
-    np.testing.assert_allclose(xdd, (tr.sample(t + h)[1] - tr.sample(t - h)[1]) / (2 * h), atol=1e-8)
+    x, xd, xdd = sample(tr, t)
+    np.testing.assert_allclose(xd, (sample(tr, t + h)[0] - sample(tr, t - h)[0]) / (2 * h), atol=1e-9)
+    np.testing.assert_allclose(xdd, (sample(tr, t + h)[1] - sample(tr, t - h)[1]) / (2 * h), atol=1e-8)
 
 
 def test_statistics_on_a_hand_checked_series():
@@ -39,12 +50,12 @@ def test_reduction_percent_reproduces_table_1_row():
 
 
 def test_error_series_tracking_sync_and_task_errors():
-    from parasync_core.tapmp import kinematics as kin
     x_ref = np.array([[0.001, -0.002, 0.01], [0.0, 0.0, 0.0]])
-    q_ref = kin.inverse(x_ref, 0.09)
+    q_ref = np.array([kin.inverse(*x, 0.09) for x in x_ref])
     q = q_ref - np.array([[1e-6, 2e-6, 4e-6], [0, 0, 0]])
-    es = metrics.error_series(np.array([0, 1e-4]), q_ref, q, x_ref, 0.09)
+    task = PLATFORM.task_errors(x_ref, q, {'L1': 0.09})              # x_d − FK(q), the platform's task errors
+    es = metrics.error_series(np.array([0, 1e-4]), q_ref, q, task)
     np.testing.assert_allclose(es.tracking[0], [1e-6, 2e-6, 4e-6], atol=1e-18)
     np.testing.assert_allclose(es.synchronization[0], [-1e-6, -2e-6, 3e-6], atol=1e-18)
-    np.testing.assert_allclose(es.task[0], x_ref[0] - kin.forward(q[0], 0.09), atol=1e-18)
+    np.testing.assert_allclose(es.task[0], x_ref[0] - np.array(kin.forward(*q[0], 0.09)), atol=1e-18)
     np.testing.assert_allclose(es.task[1], 0, atol=1e-18)

@@ -8,7 +8,8 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from parasync_core.config import ConfigError, load_run
+from parasync_core.params.reader import ConfigError
+from parasync_core.setups import load_run
 from parasync_record import analysis, bag_reader
 
 import graph_runs as gr
@@ -18,9 +19,11 @@ BASE = str(CONFIG / 'tapmp_sim.yaml')
 
 
 @pytest.mark.parametrize('overlay,message', [
-    ('plant: {ros__parameters: {force_limit: [300.0, 300.0]}}', 'plant.force_limit: expected 3 numbers'),
+    ('plant: {ros__parameters: {force_limit: [300.0, 300.0]}}',
+     'plant.force_limit: expected one per joint: a number > 0 [N], got [300.0, 300.0]'),
     ('plant: {ros__parameters: {encoder_lsb: "fine"}}', 'plant.encoder_lsb: expected a finite number'),
-    ('controller: {ros__parameters: {gains: {sc_dc: {lambda_v: [150.0, -1.0, 108.5]}}}}', 'must be > 0'),
+    ('controller: {ros__parameters: {gains: {sc_dc: {lambda_v: [150.0, -1.0, 108.5]}}}}',
+     'controller.gains.sc_dc.lambda_v: expected one per joint: finite numbers > 0'),
     ('controller: {ros__parameters: {typo_key: 1}}', 'controller.typo_key: unknown parameter'),
     ('trajectory: {ros__parameters: {servo_period: 5.0e-3}}', "differs from the plant's servo period"),
     ('plant: {ros__parameters: [1, 2]}', "plant: 'ros__parameters' must be a mapping"),
@@ -64,7 +67,7 @@ def test_any_single_mangled_value_loads_or_is_refused_with_its_key(tmp_path, key
 
 @pytest.fixture(scope='module')
 def small_bag(tmp_path_factory):
-    from parasync_core import runner
+    from parasync_core.sim import runner
     from parasync_record.export import write_timeseries_bag
     tmp = tmp_path_factory.mktemp('bag')
     cfgs = gr.configs('sc_dc', gr.short_config(tmp, 0.02))

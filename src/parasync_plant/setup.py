@@ -18,7 +18,7 @@ setup(
     zip_safe=True,
     maintainer='ParaSync engineers',
     maintainer_email='parasync@example.com',
-    description='ParaSync plant node: the stand-in for the PMAC cabinet and the TAPMP (encoders on /joint_states, /clock).',
+    description='ParaSync plant node: the stand-in for the cabinet and the robot it drives (encoders on /joint_states, /clock).',
     license='Apache-2.0',
     entry_points={'console_scripts': ['plant_node = parasync_plant.plant_node:main',
                                     'cabinet_node = parasync_plant.cabinet_node:main']},

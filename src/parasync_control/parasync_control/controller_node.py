@@ -17,7 +17,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from parasync_core import topics
-from parasync_core.control.controller import Controller
+from parasync_core.control.controller import Controller, Reference
 from parasync_core.params.reader import ConfigError, Flat
 from parasync_core.refbuffer import ReferenceBuffer
 from parasync_core.setups import controller_from, declarations
@@ -25,6 +25,16 @@ from parasync_ros import graph, params, wire
 from parasync_ros.stamps import tick_of_ns
 
 NAME = 'controller'
+
+
+def warm_up(setup) -> None:
+    """Compile the law's kernels now (or load them from numba's cache), with one step of a throwaway controller of
+    ``setup`` (they are built once per process: the node's controller calls the same compiled code). Else the
+    first step compiles them — seconds from a cold cache, inside tick 0, while the plant waits only
+    ``safety.command_wait`` for that tick's command and then goes on without it."""
+    if setup.engine == 'numba':
+        q, x = np.zeros(setup.n_joints), np.zeros(setup.task_dims)
+        Controller(setup).step(q, Reference(q, q, q, x, x, x), setup.servo_period)
 
 
 class ControllerNode(graph.GraphNode):
@@ -35,6 +45,7 @@ class ControllerNode(graph.GraphNode):
         self.with_recorder, self.timeout = opts.recorder, opts.timeout
         self.setup = controller_from(flat)
         self.controller = Controller(self.setup)   # the law's kernels on controller.engine (compiled here, or loaded)
+        warm_up(self.setup)
         self.flat = flat
         self.retuned: tuple[dict, object] | None = None
         decls = declarations(NAME, self.setup.platform)

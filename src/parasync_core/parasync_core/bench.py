@@ -22,10 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
+from . import platforms
 from .setups import RunConfig, load_run
 from .sim import batch, runner
 
-DEFAULT = 'config/tapmp_sim.yaml'
+DEFAULT = f'config/{platforms.DEFAULT}_sim.yaml'
 FIELDS = ('q_meas', 'command', 'applied', 'x_true')
 
 
@@ -85,7 +86,7 @@ def measure_batch(paths: list[str], law: str, seconds: float, size: int = 16,
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='parasync-bench', description=__doc__.split('\n')[0])
-    ap.add_argument('configs', nargs='*', help='parameter files (default: config/tapmp_sim.yaml in the current directory)')
+    ap.add_argument('configs', nargs='*', help='parameter files (default: config/<default platform>_sim.yaml in the current directory)')
     ap.add_argument('--seconds', type=float, default=0.5, help='simulated seconds of the reference run per law')
     ap.add_argument('--fast-seconds', type=float, default=2.5, help='simulated seconds of each fast run')
     ap.add_argument('--repeat', type=int, default=3, help='fast and batch timings: best of this many')

@@ -86,10 +86,11 @@ def clip(x: float, lo: float, hi: float) -> float:
 
 @kernel
 def rint(x: float) -> float:
-    """Round half to even (as np.rint): exact for |x| < 2⁵¹ by adding and removing 1.5·2⁵², where the spacing of
-    doubles is 1; larger magnitudes are integers already; NaN and ±inf pass through."""
-    if abs(x) < 2251799813685248.0:
-        return (x + 6755399441055744.0) - 6755399441055744.0
+    """Round half to even (as np.rint, the sign of zero included): |x| < 2⁵² is rounded by adding and removing
+    2⁵², where the spacing of doubles is 1; larger magnitudes are integers already; NaN and ±inf pass through."""
+    a = abs(x)
+    if a < 4503599627370496.0:
+        return math.copysign((a + 4503599627370496.0) - 4503599627370496.0, x)
     return x
 
 
@@ -258,23 +259,6 @@ def _walk_slots(fn: types.FunctionType, impl: dict) -> list[types.FunctionType]:
 
 # --- the engines -----------------------------------------------------------------------------------------
 
-class _Fast:
-    """A compiled entry point called without numba's per-call type dispatch once it is compiled (the node calls
-    it every tick: dispatch on a NamedTuple argument costs microseconds)."""
-
-    def __init__(self, dispatcher) -> None:
-        self.dispatcher = dispatcher
-        self.entry = None
-
-    def __call__(self, *args):
-        if self.entry is None:
-            out = self.dispatcher(*args)
-            if len(self.dispatcher.overloads) == 1:
-                self.entry = next(iter(self.dispatcher.overloads.values())).entry_point
-            return out
-        return self.entry(*args)
-
-
 _JITTED: set[types.FunctionType] = set()
 #: numba options of every kernel: IEEE division (a zero divisor gives ±inf/NaN, as in CPython with the guards
 #: above, instead of a raised exception), and no reference counting — kernels allocate nothing (they write into
@@ -316,5 +300,5 @@ def _build(engine: str, entries: dict[str, Callable], impl: dict[str, Callable],
         if fn not in _JITTED:         # an entry may also be called by another entry: make it callable from both
             register_jitable(**OPTIONS)(fn)
             _JITTED.add(fn)
-        out[name] = _Fast(jit(fn))
+        out[name] = jit(fn)
     return out

@@ -1,7 +1,7 @@
 """Compile the nodes' kernels once per installation, so that no node compiles during the graph's start-up
 handshake (``scripts/setup_venv.sh`` calls it for the scripts' experiments)::
 
-    python -m parasync_core.precompile CONFIG.yaml:LAW[,LAW…] […]      e.g. config/tapmp_sim.yaml:apd_dc,sc_dc
+    python -m parasync_core.precompile CONFIG.yaml:LAW[,LAW…] […]      e.g. config/<platform>_sim.yaml:pd,sc_dc
 
 For each configuration (with ``config/laws/<LAW>.yaml`` beside it) the plant, cabinet and controller kernels are
 built with the numba engine and run once; numba caches the machine code next to the installed modules, and later

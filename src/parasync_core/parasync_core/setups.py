@@ -29,7 +29,8 @@ ROS_NAME = r'[A-Za-z][A-Za-z0-9_]*'    # a fault's name becomes part of its serv
 SHARED = Declarations.of([
     Param('servo_period', 'double', 1e-4, 's', 'servo period Ts', low=1e-6, high=1.0),
     Param('duration', 'double', 2.5, 's', 'length of the run', low=0.0, high=1e6, open_low=True),
-    Param('platform', 'string', platforms.DEFAULT, '', 'the rig the files describe', choices=platforms.names()),
+    Param('platform', 'string', platforms.DEFAULT, '', 'the rig the files describe: a registered platform '
+          '(parasync_core.platforms: built in, or a package\'s entry point parasync.platforms)'),
     Param('scenario', 'string', '', '', 'label of the run (e.g. the case study), reported in run_info; the '
           'report groups runs by it'),
     Param('graph.recorder', 'bool', True, '', 'a recorder is part of the graph (publishers wait for it)'),
@@ -89,25 +90,33 @@ PLANT = Declarations.of([
           size=JOINTS),
     Param('dac.bits', 'integer', 0, '', 'DAC resolution over ±full_scale (0: no quantization)', low=0, high=32),
     Param('dac.full_scale', 'double', math.inf, 'u', 'DAC full scale', low=0.0, open_low=True, finite=False),
-    Param('faults.names', 'string_array', (), '', f'the scheduled or requestable faults, at most {MAX_FAULTS} (each '
-          'described under faults.<name>)', name_pattern=ROS_NAME),
+    Param('faults.names', 'string_array', (), '', f'the scheduled or requestable faults, at most {MAX_FAULTS}, each '
+          'described under faults.<name> (names: letters, digits, _; they name its service)', name_pattern=ROS_NAME),
     Param('faults.<name>.kind', 'string', None, '', 'what the fault does', choices=FAULT_KINDS),
     Param('faults.<name>.start', 'double', math.inf, 's', 'sim time it starts (none: on its service '
           '/plant/fault/<name>)', low=0.0, finite=False),
     Param('faults.<name>.duration', 'double', math.inf, 's', 'how long it lasts', low=0.0, open_low=True,
           finite=False),
-    Param('faults.<name>.motors', 'integer_array', (), '', 'joints it acts on, from 1 (empty: all)', low=1),
+    Param('faults.<name>.motors', 'integer_array', (), '', 'joints it acts on, from 1 (leave it out: all)', low=1),
     Param('faults.<name>.value', 'double', 0.0, '', 'noise_burst: std [q]; efficiency: α; load_step: effort; '
           'command_delay: extra ticks', low=0.0),
 ])
 CONTROLLER = Declarations.of([
     ENGINE,
-    Param('law', 'string', None, '', 'control law', choices=tuple(LAWS)),
+    Param('law', 'string', None, '', 'control law: a name of the law registry (parasync_core.control.laws)'),
     Param('command_limit', 'double_array', math.inf, 'u', 'controller output limit per joint', low=0.0,
           open_low=True, size=JOINTS, finite=False),
-] + [Param(f'gains.{law.name}.{g.name}', 'double_array', None, g.unit, f'{law.label}: {g.meaning}',
-           low=0.0, open_low=not g.may_be_zero, size=JOINTS, runtime=True)
-     for law in LAWS.values() for g in law.gains])
+])
+
+
+def law_declarations() -> Declarations:
+    """The gains of every registered law, ``gains.<law>.<gain>``: one value per joint, > 0 (or ≥ 0), changeable
+    during a run (the active law's only; the controller node enforces that)."""
+    return Declarations.of([Param(f'gains.{law.name}.{g.name}', 'double_array', None, g.unit,
+                                  f'{law.label}: {g.meaning}', low=0.0, open_low=not g.may_be_zero, size=JOINTS,
+                                  runtime=True) for law in LAWS.values() for g in law.gains])
+
+
 TRAJECTORY = Declarations.of([
     Param('chunk_points', 'integer', 500, '', 'reference points per JointTrajectory message', low=1, high=1_000_000),
     Param('lead_chunks', 'integer', 4, '', 'chunks published ahead of the plant clock', low=1, high=10_000),
@@ -117,14 +126,20 @@ NODE_DECLARATIONS = {'plant': PLANT, 'controller': CONTROLLER, 'trajectory': TRA
 
 def platform_of(flat: Flat) -> Platform:
     """The platform the files describe (shared key ``platform``)."""
-    name = Reader(flat, SHARED)('platform')
-    return platforms.get(name)
+    r = Reader(flat, SHARED)
+    name = r('platform')
+    try:
+        return platforms.get(name)
+    except (KeyError, ImportError) as exc:
+        r.fail('platform', str(exc).strip('"'))
 
 
 def declarations(node: str, platform: Platform) -> Declarations:
     """Every key node ``node`` may be given on ``platform`` (generic, the platform's, the shared ones), with the
     platform's defaults; the recorder's own keys are declared by the recorder."""
     own = NODE_DECLARATIONS.get(node, Declarations())
+    if node == 'controller':
+        own = own + law_declarations()
     theirs = {'plant': platform.plant, 'controller': platform.controller,
               'trajectory': platform.trajectory}.get(node, Declarations())
     decls = SHARED + platform.shared + own + theirs
@@ -297,7 +312,9 @@ def check_tde(r: Reader, law: Law, gains: dict, model: Any, platform: Platform, 
 
 def controller_from(flat: Flat) -> ControllerSetup:
     r, platform = reader(flat, 'controller')
-    law = LAWS[r('law')]
+    name = r('law')
+    r.require('law', name in LAWS, f'one of {", ".join(LAWS)}', name)
+    law = LAWS[name]
     values = {g.name: r(f'gains.{law.name}.{g.name}') for g in law.gains}
     model = platform.model(r)
     path = platform.path(r)

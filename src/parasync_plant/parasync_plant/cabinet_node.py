@@ -8,7 +8,7 @@ recorder both in the same pass, with no process wake-up (README, "Speed"). The r
 parasync_record in its composed form (it writes each message as it is taken); the trajectory node runs in a
 process of its own, as in the separate deployment.
 
-    ros2 run parasync_plant cabinet_node --ros-args --params-file config/tapmp_sim.yaml … --params-file rec.yaml
+    ros2 run parasync_plant cabinet_node --ros-args --params-file config/<platform>_sim.yaml … --params-file rec.yaml
 
 (``rec.yaml``: ``recorder: {ros__parameters: {output: bags/x/run.mcap}}``, as scripts/run_experiment.sh writes it).
 """

@@ -53,7 +53,7 @@ class PlantNode(graph.GraphNode):
         self.names = topics.joint_names(self.setup.n_joints)
         self.widths = noise_width(self.setup)
         self.noise = NoiseStream(self.setup.seed, sum(self.widths))
-        self.rig = Rig(self.setup)          # the per-tick kernels on plant.engine (compiled here, or loaded)
+        self.rig = Rig(self.setup)          # the per-tick kernels on plant.engine (compiled in tick 0, or loaded)
         self.cabinet = self.rig.cabinet
         self.stats = ServoStats(self.ts)
         self.requests: list[tuple[str, str | None]] = []

@@ -3,9 +3,10 @@
     python -m parasync_record.matrix BAG [BAG ...] -o OUT_DIR
 
 Per bag: its law (controller_info), platform and scenario (run_info); per cell the mean over joints of the
-tracking- and synchronization-error RMSE (µm on the TAPMP, degrees on the Par4) and the run's health
-(:func:`parasync_core.metrics.health`: divergence, saturated commands, cabinet trips). Writes ``matrix.md``
-(one table per error group, rows = controllers, columns = platform/case), ``matrix.json`` and ``matrix.csv``.
+tracking- and synchronization-error RMSE (in the platform's display unit, ``Platform.units.display``) and the
+run's health (:func:`parasync_core.metrics.health`: divergence, saturated commands, cabinet trips). Writes
+``matrix.md`` (one table per error group, rows = controllers, columns = platform/case, platforms in registry order),
+``matrix.json`` and ``matrix.csv``.
 ``scripts/matrix_job.sh`` records the bags and calls this.
 """
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from parasync_core import platforms
+from parasync_core import platforms, reporting
 from parasync_core.control.laws import LAWS
 
 from .analysis import analyse
@@ -62,7 +63,7 @@ def markdown(cells: list[dict]) -> str:
         head = [f'{p} {case} [{platforms.get(p).units.display[0]}]' for p, case in columns]
         out += [f'**Mean {g}-error RMSE per controller, platform and case**', '',
                 '| Controller | ' + ' | '.join(head) + ' |', '|---|' + '---:|' * len(columns)]
-        out += [f'| {LAWS[law].label if law in LAWS else law} | ' + ' | '.join(_text(at.get((law, p, case)), g) for p, case in columns)
+        out += [f'| {reporting.label(law)} | ' + ' | '.join(_text(at.get((law, p, case)), g) for p, case in columns)
                 + ' |' for law in laws]
         out.append('')
     return '\n'.join(out)
@@ -73,11 +74,11 @@ def write_matrix(bags: list[str | Path], out_dir: str | Path) -> dict:
     cells = [cell(analyse(b)) for b in bags]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    md = ['# ParaSync comparison matrix: every controller on both platforms', '',
+    md = ['# ParaSync comparison matrix: every controller on every platform', '',
           'Each cell: the mean over joints of the RMSE of the tracking error e = q_d − q or of the synchronization '
-          'error e_i − e_(i+1), from the bag\'s encoder readings and references (µm on the TAPMP, degrees on the '
-          'Par4). Flags: diverged (non-finite or above the platform\'s divergence level), cabinet trips, share of '
-          'commands at the controller\'s limit.', '', markdown(cells),
+          'error e_i − e_(i+1), from the bag\'s encoder readings and references, in each platform\'s display unit '
+          '(in the column head). Flags: diverged (non-finite or above the platform\'s divergence level), cabinet '
+          'trips, share of commands at the controller\'s limit.', '', markdown(cells),
           '| Bag | Platform | Case | Controller |', '|---|---|---|---|']
     md += [f"| {c['path']} | {c['platform']} | {c['case']} | {c['law']} |" for c in cells]
     (out / 'matrix.md').write_text('\n'.join(md) + '\n', encoding='utf-8')

@@ -5,8 +5,8 @@ any number of joints; the nodes, the in-process runner, the reports, the compari
 all read this table. Adding a law from existing parts is one :class:`Law` entry here plus its gains in the
 platform files; a new part is one kernel with its gains' NamedTuple.
 
-Gain units are written with ``u`` for the platform's command unit and ``q`` for its joint unit (TAPMP: N and m;
-Par4: V and rad).
+Gain units are written with ``u`` for the platform's command unit and ``q`` for its joint unit (N and m for linear
+motors commanded in force, V and rad for geared servos on analog amplifiers).
 """
 from __future__ import annotations
 

@@ -63,6 +63,7 @@ class Param:
     def range_text(self) -> str:
         """The numeric range as text, e.g. '> 0', '0 … 32' ('' if unbounded)."""
         lo, hi = self.low, self.high
+        _num = _int if self.element == 'integer' else _real
         if lo == -math.inf and hi == math.inf:
             return ''
         if hi == math.inf:
@@ -91,8 +92,12 @@ class Param:
         return replace(self, default=default)
 
 
-def _num(v: float) -> str:
+def _real(v: float) -> str:
     return f'{v:g}' if not float(v).is_integer() or abs(v) >= 1e6 else str(int(v))
+
+
+def _int(v: float) -> str:
+    return str(int(v))
 
 
 @dataclass(frozen=True)
@@ -135,9 +140,10 @@ def markdown_table(decls, joints: int | None = None) -> str:
     for p in decls:
         default = 'required' if p.default is REQUIRED else _text(p.default)
         size = {None: '[]', JOINTS: '[n]'}.get(p.size, f'[{p.size}]') if p.is_array else ''
-        rng = ', '.join(filter(None, [p.range_text(), ' | '.join(map(str, p.choices))]))
+        rng = ', '.join(filter(None, [p.range_text(), ', '.join(map(str, p.choices))]))
         meaning = p.description + (' (runtime-tunable)' if p.runtime else '')
-        rows.append(f'| `{p.name}` | {p.element}{size} | {default} | {p.unit} | {rng} | {meaning} |')
+        cells = (f'`{p.name}`', f'{p.element}{size}', default, p.unit, rng, meaning)
+        rows.append('| ' + ' | '.join(c.replace('|', '\\|') for c in cells) + ' |')
     return '\n'.join(rows)
 
 

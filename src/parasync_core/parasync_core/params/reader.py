@@ -4,9 +4,9 @@ The files are real ``--params-file`` files: one ``<node>: ros__parameters:`` sec
 ``/**: ros__parameters:`` section shared by all nodes. Several files are merged in order, later values
 overriding earlier ones, as ``ros2 run … --params-file a --params-file b`` does. Nested keys are flattened with
 dots exactly as rclpy names them (``gains.sc_dc.lambda_p``), so the in-process runner and the nodes read the same
-flat names through the same :class:`Reader`: same file, same numbers. Scalars are read as ROS reads them
-(``1e-4`` is a number, as for rcl's parser; YAML 1.1 would make it a string), and lists must be homogeneous as
-rcl requires.
+flat names through the same :class:`Reader`: same file, same numbers. Scalars are read exactly as rcl's parser
+reads them (:func:`rcl_scalar`: ``1e-4`` is a number, ``12:30`` a string, ``y`` true — where PyYAML's YAML 1.1
+would differ), and what rcl refuses is refused here (empty values, empty or mixed lists).
 
 Every key is checked against its declaration (:mod:`.declare`): an unknown key, a wrong type, length or range is
 a :class:`ConfigError` whose one-line message names the file, the node and the key.
@@ -45,15 +45,72 @@ class Flat:
         return f"{self.origin.get(key, '<defaults>')}: {self.node}.{key}"
 
 
+_TRUE = {'Y', 'y', 'yes', 'Yes', 'YES', 'true', 'True', 'TRUE', 'on', 'On', 'ON'}
+_FALSE = {'N', 'n', 'no', 'No', 'NO', 'false', 'False', 'FALSE', 'off', 'Off', 'OFF'}
+_INT = re.compile(r'\s*([+-]?)(0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)')
+_YAML_SPECIAL = {'.nan', '.NaN', '.NAN', '.inf', '.Inf', '.INF', '+.inf', '+.Inf', '+.INF', '-.inf', '-.Inf', '-.INF'}
+_FLOAT = re.compile(r'\s*[+-]?(?:(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf(?:inity)?|nan(?:\([0-9A-Za-z_]*\))?'
+                    r'|0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?[0-9]+)?)', re.IGNORECASE)
+_NORMAL = 2.2250738585072014e-308
+
+
+def rcl_scalar(text: str) -> Any:
+    """A plain (unquoted) YAML scalar as rcl's parameter parser reads it (``rcl_yaml_param_parser``'s get_value):
+    its booleans (y, yes, on, true … in three spellings), then a C ``strtol`` integer of base 0 (hex, octal with a
+    leading 0), then a C ``strtod`` double (and YAML's .inf/.nan spellings), else a string. Overflow (ERANGE)
+    makes an integer a double and a double a string, as there."""
+    if text in _TRUE:
+        return True
+    if text in _FALSE:
+        return False
+    m = _INT.fullmatch(text)
+    if m:
+        digits = m[2]
+        base = 16 if digits[:2] in ('0x', '0X') else 8 if digits[0] == '0' and len(digits) > 1 else 10
+        value = int(digits, base)
+        value = -value if m[1] == '-' else value
+        if -2 ** 63 <= value < 2 ** 63:
+            return value
+    if text in _YAML_SPECIAL:
+        return float(text.replace('.', ''))
+    if _FLOAT.fullmatch(text):
+        t = text.strip()
+        x = float.fromhex(t) if t.lstrip('+-')[:2] in ('0x', '0X') else float(t.split('(')[0])
+        literal_inf = 'inf' in t.lower()
+        if (math.isinf(x) and not literal_inf) or (x != 0.0 and abs(x) < _NORMAL) or (
+                x == 0.0 and any(c in '123456789' for c in t.split('e')[0].split('E')[0].split('p')[0]
+                                 .split('P')[0].lower().replace('0x', ''))):
+            return text                          # strtod's ERANGE: rcl keeps the text
+        return x
+    return text
+
+
 class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader with rcl's reading of numbers: ``1e-4`` and ``8.0e6`` are floats (YAML 1.2)."""
+    """YAML as rcl reads a parameter file: plain scalars by :func:`rcl_scalar`, quoted ones are strings, mapping
+    keys are their text, and a plain empty value is refused (rcl: "No value")."""
+
+    yaml_implicit_resolvers = {}
+
+    def construct_mapping(self, node, deep=False):
+        for key_node, _ in node.value:
+            if isinstance(key_node, yaml.ScalarNode):
+                key_node.tag = 'tag:yaml.org,2002:str'
+        return super().construct_mapping(node, deep=deep)
 
 
-_Loader.add_implicit_resolver(
-    'tag:yaml.org,2002:float',
-    re.compile(r'^[-+]?(?:[0-9][0-9_]*\.[0-9_]*(?:[eE][-+]?[0-9]+)?|\.[0-9_]+(?:[eE][-+]?[0-9]+)?'
-               r'|[0-9][0-9_]*[eE][-+]?[0-9]+|\.inf|\.Inf|\.INF|-\.inf|-\.Inf|-\.INF|\.nan|\.NaN|\.NAN)$'),
-    list('-+0123456789.'))
+_RCL = 'tag:parasync,2026:rcl'
+_Loader.add_implicit_resolver(_RCL, re.compile(r'.*', re.DOTALL), None)
+
+
+class NoValue(str):
+    """The marker of a key given without a value (refused with its name once the file is flattened)."""
+
+
+def _construct_rcl(loader: _Loader, node: yaml.ScalarNode) -> Any:
+    return rcl_scalar(node.value) if node.value else NoValue()
+
+
+_Loader.add_constructor(_RCL, _construct_rcl)
 
 
 def flatten(d: dict, prefix: str = '') -> dict[str, Any]:
@@ -82,16 +139,20 @@ def read_yaml(path: str | Path) -> Any:
         raise ConfigError(f'{path}: not valid YAML: {" ".join(str(exc).split())}') from None
 
 
-def _check_lists(path: str, node: str, flat: dict[str, Any]) -> None:
-    """rcl refuses a list that mixes types (1 and 2.0 included) or nests lists or mappings."""
+def _check_values(path: str, node: str, flat: dict[str, Any]) -> None:
+    """What rcl cannot hold: an empty value, an empty list (no type to declare it with), a list that mixes types
+    (1 and 2.0 included) or nests lists or mappings."""
     for key, v in flat.items():
+        where = f'{path}: {node}.{key}'
+        if isinstance(v, NoValue) or v is None:
+            raise ConfigError(f'{where}: no value')
         if isinstance(v, list):
             kinds = {type(x) for x in v}
-            if len(kinds) > 1 or kinds & {list, dict, type(None)}:
-                raise ConfigError(f'{path}: {node}.{key}: a list must hold values of one type (all integers, all '
-                                  f'decimals, all strings or all booleans), got {v!r}')
-        elif v is None:
-            raise ConfigError(f'{path}: {node}.{key}: no value')
+            if not v:
+                raise ConfigError(f'{where}: an empty list cannot be a ROS 2 parameter (leave the key out)')
+            if len(kinds) > 1 or kinds & {list, dict, NoValue}:
+                raise ConfigError(f'{where}: a list must hold values of one type (all integers, all decimals, all '
+                                  f'strings or all booleans), got {v!r}')
 
 
 def load_param_files(paths: list[str | Path]) -> dict[str, Flat]:
@@ -111,7 +172,7 @@ def load_param_files(paths: list[str | Path]) -> dict[str, Flat]:
             if not isinstance(body, dict):
                 raise ConfigError(f"{path}: {node}: 'ros__parameters' must be a mapping of parameter names")
             flat = flatten(body)
-            _check_lists(str(path), node, flat)
+            _check_values(str(path), node, flat)
             for key, value in flat.items():
                 for t in targets:
                     merged[t].values[key] = value

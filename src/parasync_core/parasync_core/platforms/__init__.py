@@ -12,7 +12,7 @@ from importlib.metadata import entry_points
 
 from .base import Platform, Units
 
-__all__ = ['Platform', 'Units', 'BUILTIN', 'get', 'names']
+__all__ = ['Platform', 'Units', 'BUILTIN', 'get', 'names', 'rescan']
 
 BUILTIN = {
     'tapmp': 'parasync_core.platforms.tapmp',     # 000: the three-axis parallel motion platform, PMAC at 10 kHz
@@ -43,3 +43,9 @@ def get(name: str) -> Platform:
     if platform.name != name:
         raise KeyError(f'{module}.PLATFORM is called {platform.name!r}, registered as {name!r}')
     return platform
+
+
+def rescan() -> None:
+    """Look for entry points again (after a platform package was installed or put on sys.path at run time)."""
+    _modules.cache_clear()
+    get.cache_clear()

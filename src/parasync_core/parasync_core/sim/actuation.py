@@ -3,9 +3,9 @@
     effort  = r · clip(k u, ±τ_max)               amplifier in torque/force mode, then the gear (r = 1: direct drive)
     resist  = c_v q̇ + F_c tanh(q̇ / v_s)           viscous + smooth Coulomb friction, opposing the motion
 
-Units per platform: the TAPMP's linear motors take forces directly (k = κ [N per command unit], r = 1, effort and
-friction in N at the motor); the Par4's MR-JE amplifiers take volts (k = k_V [N·m/V] at the motor, r = 25, effort
-and friction in N·m at the arm). The parameters come from :class:`parasync_core.sim.plant.PlantParams`.
+Units per platform: linear motors commanded in force take k = κ [N per command unit] and r = 1 (effort and
+friction in N at the motor); geared servos on analog amplifiers in torque mode take volts, k = k_V [N·m/V] at the
+motor and r the gear ratio (effort and friction in N·m at the joint). The parameters come from :class:`parasync_core.sim.plant.PlantParams`.
 """
 from __future__ import annotations
 

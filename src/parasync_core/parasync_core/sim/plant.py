@@ -39,9 +39,12 @@ def plant_params(body: Struct, servo_period: float, substeps: int, delay, gain, 
     viscous, coulomb  c_v [N·s/m or N·m·s/rad], F_c [N or N·m];  coulomb_velocity: v_s [m/s or rad/s]
     lsb, noise_std    encoder resolution at the joint (0: ideal) and σ of the noise before quantization
     """
+    delay = np.asarray(delay, dtype=np.int64)
+    if np.any(delay < 0) or np.any(delay > MAX_DELAY):
+        raise ValueError(f'command delays must be 0 … {MAX_DELAY} ticks, got {delay.tolist()}')
     f8 = lambda v: np.asarray(v, dtype=float)  # noqa: E731
     return Struct('PlantParams', body=body, servo_period=float(servo_period), substeps=int(substeps),
-                  delay=np.asarray(delay, dtype=np.int64), gain=f8(gain), limit=f8(limit), ratio=f8(ratio),
+                  delay=delay, gain=f8(gain), limit=f8(limit), ratio=f8(ratio),
                   viscous=f8(viscous), coulomb=f8(coulomb), coulomb_velocity=float(coulomb_velocity),
                   lsb=float(lsb), noise_std=float(noise_std))
 

@@ -39,16 +39,18 @@ def body(mp: float, m1: float, m2: float, m3: float, Iy: float, L1: float, g: fl
 def mass_coriolis(c: float, s: float, Bd: float, b, J, M) -> tuple[float, float, float]:
     """M ← M(x) (row-major, eq. 12–13) at cos B = ``c``, sin B = ``s``, J = J(x) (read by the exact form);
     returns the third column of C(x, ẋ) (Ḃ = ``Bd``) [kg, kg·m, kg·m² and their rates]."""
-    if b.exact:
-        d0, d2 = jacobian_dot(c, s, Bd, b.L1)
-        for i in range(3):
-            for j in range(3):
-                M[3 * i + j] = b.m1 * J[i] * J[j] + b.m2 * J[3 + i] * J[3 + j] + b.m3 * J[6 + i] * J[6 + j]
-        M[0] = M[0] + b.mp
-        M[4] = M[4] + b.mp
-        M[8] = M[8] + b.Iy
-        return b.m1 * J[0] * d0 + b.m3 * J[6] * d2, b.m1 * J[1] * d0 + b.m3 * J[7] * d2, \
-            b.m1 * J[2] * d0 + b.m3 * J[8] * d2
+    if b.exact:                       # M = diag(mp, mp, Iy) + Σ_k m_k r_kᵀ r_k over the rows r_k of J
+        m1, m2, m3 = b.m1, b.m2, b.m3
+        a0, a1, a2, r0, r1, r2, c0, c1, c2 = J[0], J[1], J[2], J[3], J[4], J[5], J[6], J[7], J[8]
+        M[0] = m1 * a0 * a0 + m2 * r0 * r0 + m3 * c0 * c0 + b.mp
+        M[1] = m1 * a0 * a1 + m2 * r0 * r1 + m3 * c0 * c1
+        M[2] = m1 * a0 * a2 + m2 * r0 * r2 + m3 * c0 * c2
+        M[4] = m1 * a1 * a1 + m2 * r1 * r1 + m3 * c1 * c1 + b.mp
+        M[5] = m1 * a1 * a2 + m2 * r1 * r2 + m3 * c1 * c2
+        M[8] = m1 * a2 * a2 + m2 * r2 * r2 + m3 * c2 * c2 + b.Iy
+        M[3], M[6], M[7] = M[1], M[2], M[5]
+        d0, d2 = jacobian_dot(c, s, Bd, b.L1)     # C = Jᵀ diag(m) J̇: J̇ has only the entries (0, 2), (2, 2)
+        return m1 * a0 * d0 + m3 * c0 * d2, m1 * a1 * d0 + m3 * c1 * d2, m1 * a2 * d0 + m3 * c2 * d2
     k = 2.0 * SQRT3 * b.m1 * b.L1 / 3.0
     L1sq = b.L1 * b.L1
     M[0] = b.mp + b.m1 + b.m2 + b.m3

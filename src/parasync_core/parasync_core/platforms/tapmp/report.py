@@ -1,0 +1,109 @@
+"""The comparison report of several runs, laid out like 000 Tables 1–3 and Figures 5–7.
+
+``write_report(runs, out_dir)`` (called by ``parasync_record.report.write_report`` for this platform's runs)
+writes
+
+report.md       Table 1 (tracking error STD/MAE per motor, µm), Table 2 (synchronization error, µm), Table 3
+                (task-axis error X, Z in µm and B in µrad), one row per run plus "Reduction (%)" rows, the
+                runs' provenance and warnings, and the figures
+summary.json    every statistic (STD, MAE, RMSE) in SI units and display units, reductions, provenance
+summary.csv     the same, one value per row (long format)
+fig5_tracking_error.png, fig6_synchronization_error.png, fig7_task_error.png   (runs analysed with series)
+
+Baseline: the first run whose law is ``apd_dc`` if some other run is ``sc_dc`` (the paper's comparison),
+otherwise the first run. Every other run gets a row "Reduction (%) (<run> vs <baseline>)" =
+``metrics.reduction_percent(baseline, run)`` of each STD/MAE column.
+
+Only the layout is here (numbers, titles, the baseline rule, the paper's wording); the machinery is
+:mod:`parasync_core.reporting`.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Iterable
+
+from ... import reporting
+from ...reporting import Run
+
+BASELINE_LAW, PROPOSED_LAW = 'apd_dc', 'sc_dc'
+#: 000 names its own law "Proposed" (Tables 1–6); every other row label is the law registry's
+WORDING = {PROPOSED_LAW: 'Proposed (SC–DC)'}
+GROUPS = ('tracking', 'synchronization', 'task')
+STATS = ('std', 'mae')  # the paper's columns; RMSE is in summary.json / summary.csv
+TITLES = {'tracking': 'Table 1. Tracking error of each motor',
+          'synchronization': 'Table 2. Synchronization error of each motor',
+          'task': 'Table 3. Tracking error of each drive axis'}
+FIGURES = {'tracking': ('fig5_tracking_error.png', 'Figure 5. Tracking error of each motor'),
+           'synchronization': ('fig6_synchronization_error.png', 'Figure 6. Synchronization error of each motor'),
+           'task': ('fig7_task_error.png', 'Figure 7. Tracking error of each drive axis')}
+PANELS = {'tracking': 'motor', 'synchronization': 'motor', 'task': 'axis'}
+NOTES = 'metrics_si in m (task B in rad); metrics_display in µm (B in µrad); STD with ddof = 1'
+
+
+def make_runs(runs: Iterable[Any]) -> list[Run]:
+    """Runs with this paper's row labels (unique: law, then bag name if needed)."""
+    return reporting.make_runs(runs, WORDING)
+
+
+def baseline_index(runs: list[Run]) -> int:
+    """The paper's baseline (APD–DC) when the proposed law is also present, else the first run."""
+    laws = [r.law for r in runs]
+    if BASELINE_LAW in laws and PROPOSED_LAW in laws:
+        return laws.index(BASELINE_LAW)
+    return 0
+
+
+def table_markdown(runs: list[Run], group: str, base: int | None = None) -> str:
+    """One of Tables 1–3 as a Markdown table (display units), '' if no run has that group."""
+    base = baseline_index(runs) if base is None else base
+    return reporting.stats_table(runs, group, reporting.platform_of(runs), STATS, TITLES[group],
+                                 reds=reporting.reductions(runs, base, GROUPS))
+
+
+def tables_markdown(runs: list[Run], base: int | None = None) -> str:
+    """Tables 1–3 (those with data), separated by blank lines."""
+    return '\n'.join(t for t in (table_markdown(runs, g, base) for g in GROUPS) if t)
+
+
+def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True) -> dict[str, Any]:
+    """Write report.md, summary.json, summary.csv and (for runs with series) the figures into ``out_dir``.
+
+    ``runs``: analyse() dicts (with 'series' for figures) or :class:`~parasync_core.reporting.Run` objects; an
+    optional 'label' key in a dict overrides the row label. Returns {'report', 'json', 'csv', 'figures',
+    'markdown_tables', 'baseline'}.
+    """
+    rs = make_runs(runs)
+    if not rs:
+        raise ValueError('no runs to report')
+    platform = reporting.platform_of(rs)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    base = baseline_index(rs)
+    reds = reporting.reductions(rs, base, GROUPS)
+    tables = tables_markdown(rs, base)
+
+    figs: list[Path] = []
+    if figures:
+        for g in GROUPS:
+            p = reporting.error_figure(rs, g, platform, out / FIGURES[g][0], FIGURES[g][1], PANELS[g])
+            if p is not None:
+                figs.append(p)
+
+    md = ['# ParaSync run comparison', '',
+          f'{reporting.PRIMARY_DATA}; task errors are x_d(t_k) − FK(q(t_k)). Layout of Zhou et al. (2024), '
+          'Tables 1–3 and Figures 5–7.', '',
+          f'Baseline for the reduction rows: **{rs[base].label}**.', '', tables,
+          *reporting.runs_markdown([((r.label, r.law), r.summary) for r in rs], ('Run', 'Law'))]
+    md += reporting.servo_markdown([((r.label,), r.summary.get('servo')) for r in rs], ('Run',))
+    md += reporting.events_markdown([((r.label,), e) for r in rs for e in r.summary.get('cabinet_events') or []],
+                                    ('Run',))
+    md += reporting.warnings_markdown([((r.label,), w) for r in rs for w in r.summary.get('warnings', [])])
+    md += reporting.figures_markdown([FIGURES[g][::-1] for g in GROUPS if out / FIGURES[g][0] in figs])
+    (out / 'report.md').write_text('\n'.join(md) + '\n', encoding='utf-8')
+
+    reporting.write_json(out / 'summary.json', {
+        'baseline': rs[base].label, 'runs': [reporting.json_run(r, platform, groups=GROUPS) for r in rs],
+        'reductions_percent': reds, 'display_units': {g: reporting.display_units(platform, g) for g in GROUPS},
+        'notes': NOTES, 'figures': [p.name for p in figs]})
+    reporting.write_csv(out / 'summary.csv', reporting.csv_rows(rs, reds, rs[base], platform, GROUPS))
+    return reporting.result(out, tables, figs, rs[base].label)

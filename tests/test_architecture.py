@@ -1,0 +1,132 @@
+"""The shape of the code, checked: a clean package graph, no import cycle, no platform name outside its folder.
+
+Read from the source (ast), nothing imported: every ``import`` and ``from … import`` of every module under src/,
+relative imports resolved, including imports inside functions (a lazy import is still a dependency).
+"""
+import ast
+import re
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT
+
+SRC = ROOT / 'src'
+#: which ParaSync packages each package may import (the core nothing above it; the nodes sit on parasync_ros)
+ALLOWED = {
+    'parasync_core': set(),
+    'parasync_ros': {'parasync_core'},
+    'parasync_record': {'parasync_core', 'parasync_ros'},
+    'parasync_control': {'parasync_core', 'parasync_ros'},
+    'parasync_traj': {'parasync_core', 'parasync_ros'},
+    'parasync_plant': {'parasync_core', 'parasync_ros', 'parasync_control', 'parasync_record'},
+}
+
+
+def modules() -> dict[str, Path]:
+    """Dotted module name → file, for every ParaSync module."""
+    out = {}
+    for pkg in ALLOWED:
+        for path in sorted((SRC / pkg / pkg).rglob('*.py')):
+            parts = path.relative_to(SRC / pkg).with_suffix('').parts
+            name = '.'.join(parts[:-1] if parts[-1] == '__init__' else parts)
+            out[name] = path
+    return out
+
+
+def imports(name: str, path: Path, known: dict) -> set[str]:
+    """The ParaSync modules ``name`` imports (a ``from pkg import sub`` counts as importing ``pkg.sub``)."""
+    is_pkg = path.name == '__init__.py'
+    base = name.split('.') if is_pkg else name.split('.')[:-1]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            mod = '.'.join(base[:len(base) - node.level + 1] + ([node.module] if node.module else [])) \
+                if node.level else node.module
+            targets = [f'{mod}.{a.name}' for a in node.names] + [mod]
+        else:
+            continue
+        for t in targets:
+            while t and t not in known:
+                t = t.rpartition('.')[0]
+            if t and t != name:
+                found.add(t)
+    return found
+
+
+def graph() -> dict[str, set[str]]:
+    known = modules()
+    return {name: imports(name, path, known) for name, path in known.items()}
+
+
+def cycles(g: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components of more than one module (Tarjan)."""
+    index, low, stack, on, out, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in g[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in g:
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_module_imports_itself_through_others():
+    """A package __init__ importing its own submodules is not a cycle worth the name; anything else is."""
+    g = graph()
+    g = {m: {d for d in deps if not (m.startswith(d + '.') and (SRC / m.split('.')[0] / d.replace('.', '/')
+                                                                  / '__init__.py').exists())}
+         for m, deps in g.items()}
+    assert cycles(g) == []
+
+
+@pytest.mark.parametrize('pkg', list(ALLOWED))
+def test_each_package_imports_only_the_packages_below_it(pkg):
+    bad = {(m, d) for m, deps in graph().items() if m.split('.')[0] == pkg for d in deps
+           if d.split('.')[0] not in ALLOWED[pkg] | {pkg}}
+    assert not bad, sorted(bad)
+
+
+def test_no_platform_name_outside_its_folder_and_the_registry():
+    """A robot is one folder: its name appears nowhere else in src/ (code, docs and all), but in the registry."""
+    from parasync_core import platforms
+    registry = SRC / 'parasync_core' / 'parasync_core' / 'platforms' / '__init__.py'
+    offenders = []
+    for path in sorted(SRC.rglob('*.py')):
+        if 'build' in path.relative_to(SRC).parts or path == registry:
+            continue
+        for name in platforms.BUILTIN:
+            folder = SRC / 'parasync_core' / 'parasync_core' / 'platforms' / name
+            if folder in path.parents:
+                continue
+            if re.search(rf'\b{name}\b', path.read_text(encoding='utf-8'), re.IGNORECASE):
+                offenders.append(f'{path.relative_to(ROOT)}: {name}')
+    assert offenders == []
+
+
+def test_the_test_platform_is_unknown_to_src():
+    """The test-only robot of tests/platforms is registered from outside: src/ never names it."""
+    hits = [p for p in SRC.rglob('*.py') if 'stage2' in p.read_text(encoding='utf-8')]
+    assert hits == []
