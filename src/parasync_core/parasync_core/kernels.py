@@ -28,8 +28,6 @@ import math
 import types
 from collections.abc import Callable
 
-import numpy as np
-
 NAN = math.nan
 INF = math.inf
 ENGINES = ('numpy', 'numba')
@@ -57,19 +55,6 @@ def is_kernel(obj: object) -> bool:
 
 def is_slot(obj: object) -> bool:
     return isinstance(obj, types.FunctionType) and getattr(obj, _SLOT, False)
-
-
-def frozen(values, dtype=float) -> np.ndarray:
-    """A read-only 1-D array of ``values``: how vectors travel in kernel parameters (indexing an array is a load;
-    indexing a tuple field of a NamedTuple with a runtime index makes numba spill the whole NamedTuple)."""
-    a = np.array(values, dtype=dtype).reshape(-1)
-    a.flags.writeable = False
-    return a
-
-
-def frozen_fields(nt):
-    """A NamedTuple whose tuple and list fields are :func:`frozen` arrays."""
-    return nt._replace(**{k: frozen(v) for k, v in nt._asdict().items() if isinstance(v, (tuple, list))})
 
 
 # --- scalar helpers: identical results in CPython and numba, NaN instead of exceptions ------------------------

@@ -3,8 +3,8 @@ handshake (``scripts/setup_venv.sh`` calls it for the scripts' experiments)::
 
     python -m parasync_core.precompile CONFIG.yaml:LAW[,LAW…] […]      e.g. config/<platform>_sim.yaml:pd,sc_dc
 
-For each configuration (with ``config/laws/<LAW>.yaml`` beside it) the plant, cabinet and controller kernels are
-built with the numba engine and run once; numba caches the machine code next to the installed modules, and later
+For each configuration (with ``config/laws/<LAW>.yaml`` beside it) the plant node's and the controller node's
+kernels are built with the numba engine and run once; numba caches the machine code next to the installed modules, and later
 processes load it in well under a second. Jobs run in parallel processes, one per usable CPU.
 """
 from __future__ import annotations
@@ -15,32 +15,30 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-def compile_job(base: str, law: str) -> tuple[str, float]:
-    """Build every kernel of one experiment with the numba engine and run each once (the compile)."""
+def compile_job(base: str, laws: list[str]) -> tuple[str, float]:
+    """Build what the plant node (rig, final reading, e-stop and re-enable) and the controller node (each law)
+    run, with the numba engine, and run each once (the compile, or the load from numba's cache)."""
     import numpy as np
 
     from .control.controller import Controller, Reference
     from .setups import load_run
-    from .sim.cabinet import Cabinet
-    from .sim.plant import Plant
+    from .sim.servo import Rig
     t0 = time.perf_counter()
-    cfg = load_run([base, str(Path(base).parent / 'laws' / f'{law}.yaml')])
-    p = cfg.plant
-    plant, cab = Plant(p, 'numba'), Cabinet(p.safety, p.n_joints, p.servo_period, p.params.lsb, 'numba')
-    ctl = Controller(cfg.controller, 'numba')
-    q = cab.read(0, plant.measure(), None)
-    z = np.zeros(p.n_joints)
-    zm = np.zeros(p.platform.task_dims)
-    u = ctl.step(q, Reference(z, z, z, zm, zm, zm), p.servo_period)
-    plant.step(*cab.drive(0, u))
-    cab.estop(1)
-    cab.enable(2)
-    return f'{Path(base).name} {law}', time.perf_counter() - t0
+    for law in laws:
+        cfg = load_run([base, str(Path(base).parent / 'laws' / f'{law}.yaml')])
+        z, zm = np.zeros(cfg.plant.n_joints), np.zeros(cfg.plant.platform.task_dims)
+        Controller(cfg.controller, 'numba').step(z, Reference(z, z, z, zm, zm, zm), cfg.plant.servo_period)
+    rig = Rig(cfg.plant, 'numba')
+    rig.actuate(0, rig.sense(0))
+    rig.plant.measure()
+    rig.cabinet.estop(1)
+    rig.cabinet.enable(2)
+    return f'{Path(base).name} ({", ".join(laws)})', time.perf_counter() - t0
 
 
 def main(argv: list[str] | None = None) -> int:
-    jobs = [(base, law) for arg in (sys.argv[1:] if argv is None else argv)
-            for base, laws in [arg.rsplit(':', 1)] for law in laws.split(',')]
+    jobs = [(base, laws.split(',')) for arg in (sys.argv[1:] if argv is None else argv)
+            for base, laws in [arg.rsplit(':', 1)]]
     t0 = time.perf_counter()
     try:
         workers = max(1, min(len(jobs), len(os.sched_getaffinity(0))))

@@ -134,7 +134,8 @@ class PlantNode(graph.GraphNode):
                              values=kv({'enabled': st['enabled'], 'trip': st['trip']})),
             DiagnosticStatus(level=warn if self.cabinet.warning.any() else ok,
                              name='parasync/plant: following error', hardware_id=self.platform.name,
-                             message='max |q_d − q| [m]', values=kv(dict(zip(self.names, st['max_following_error'])))),
+                             message=f'max |q_d − q| [{self.platform.units.joint}]',
+                             values=kv(dict(zip(self.names, st['max_following_error'])))),
             DiagnosticStatus(level=warn if st['active_faults'] else ok, name='parasync/plant: faults',
                              hardware_id=self.platform.name, message=', '.join(st['active_faults']) or 'none',
                              values=kv({'active': st['active_faults']}))])

@@ -570,7 +570,8 @@ def load_run(path: str | Path) -> TimeSeries:
     if complete is None:
         warnings.append('no run_complete event: the run may not have finished')
 
-    meta = {'law': ctrl_info.get('law', 'unknown'), 'rig': run_info.get('rig', {}), 'servo_period': Ts,
+    # bags recorded before run_info had a 'rig' carried the rig's numbers at its top level
+    meta = {'law': ctrl_info.get('law', 'unknown'), 'rig': run_info.get('rig', run_info), 'servo_period': Ts,
             'sources': list(run_info.get('sources', [])), 'platform': run_info.get('platform'),
             'scenario': run_info.get('scenario', ''), 'command_limit': ctrl_info.get('command_limit'),
             'ticks': N_declared, 'truncated': truncated,

@@ -72,8 +72,8 @@ class Param:
             return f"{'<' if self.open_high else '≤'} {_num(hi)}"
         return f"{_num(lo)}{' (excl.)' if self.open_low else ''} … {_num(hi)}{' (excl.)' if self.open_high else ''}"
 
-    def expected(self) -> str:
-        """What a valid value is, for error messages."""
+    def expected(self, joints: int | None = None) -> str:
+        """What a valid value is, for error messages (``joints``: the platform's, for per-joint arrays)."""
         what = {'double': 'a finite number' if self.finite else 'a number', 'integer': 'an integer',
                 'bool': 'true or false', 'string': 'a string'}[self.element]
         if self.choices:
@@ -84,7 +84,8 @@ class Param:
         if self.unit and self.unit != '1':
             what += f' [{self.unit}]'
         if self.is_array:
-            n = {None: 'a list of', JOINTS: 'one per joint:'}.get(self.size, f'{self.size} of')
+            per_joint = f'{joints} (one per joint) of' if joints else 'one per joint:'
+            n = {None: 'a list of', JOINTS: per_joint}.get(self.size, f'{self.size} of')
             return f'{n} {what}'.replace(' a finite number', ' finite numbers').replace(' an integer', ' integers')
         return what
 

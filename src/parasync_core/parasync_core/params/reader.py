@@ -209,7 +209,7 @@ class Reader:
         p = self.declaration(key)
         v = self.flat.values.get(key, p.default)
         if v is REQUIRED:
-            self.fail(key, f'required parameter is missing (expected {p.expected()})')
+            self.fail(key, f'required parameter is missing (expected {p.expected(self.joints)})')
         return self._checked(key, p, v)
 
     def require(self, key: str, ok: bool, expected: str, value: Any) -> None:
@@ -228,7 +228,7 @@ class Reader:
 
     # -- checks -------------------------------------------------------------------------------------------
     def _checked(self, key: str, p: Param, v: Any) -> Any:
-        bad = lambda: self.fail(key, f'expected {p.expected()}, got {v!r}')  # noqa: E731
+        bad = lambda: self.fail(key, f'expected {p.expected(self.joints)}, got {v!r}')  # noqa: E731
         if p.is_array:
             n = self.joints if p.size == JOINTS else p.size
             if not isinstance(v, (list, tuple)):
