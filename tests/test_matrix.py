@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from parasync_core import runner
-from parasync_core.config import build_controller, load_run
-from parasync_core.control.controller import Reference
-from parasync_core.par4 import dynamics as dyn
-from parasync_core.par4 import kinematics as kin
+from parasync_core.control.controller import Controller, Reference
+from parasync_core.platforms.par4 import dynamics as dyn
+from parasync_core.platforms.par4 import kinematics as kin
+from parasync_core.setups import load_run
+from parasync_core.sim import runner
 from parasync_record import matrix
 from parasync_record.export import write_timeseries_bag
 
@@ -18,15 +18,18 @@ PLATFORMS = {'tapmp': ('tapmp_sim.yaml', 0.05), 'par4': ('par4_sim.yaml', 4.0)}
 
 def test_par4_dynamics_compensation_at_rest_is_the_gravity_hold_in_volts():
     cfg = load_run([str(CONFIG / 'par4_sim.yaml'), str(CONFIG / 'laws' / 'apd_dc.yaml')])
-    c = build_controller(cfg.controller)
-    m = cfg.controller.parts['model']
+    c = Controller(cfg.controller, 'numpy')
+    m = cfg.controller.model.view
     P = np.array([0.0, -0.04, -0.5, 0.0])
-    q = kin.inverse(P, m.geometry)
+    q = np.zeros(4)
+    kin.inverse(P, m.geometry, q)
     u = c.step(q, Reference(q, np.zeros(4), np.zeros(4), P, np.zeros(4), np.zeros(4)), 0.005)
-    hold = dyn.joint_gravity(q, m.body, m.geometry) + kin.jacobian(P, m.geometry).T @ [
-        0, 0, m.body.platform_mass * m.body.g, 0]
-    np.testing.assert_allclose(u, hold / m.drive.arm_torque_per_volt, rtol=1e-9)   # e = ė = 0: compensation only
-    np.testing.assert_allclose(c.compensation.pose, P, atol=1e-12)                  # FK of the encoders
+    _, A, b, _, _, _ = dyn._terms(m, P)
+    J = -np.linalg.solve(A, np.diag(b))                                             # eq. 7: Ṗ = J q̇
+    hold = np.array([dyn.joint_gravity(qi, dyn.gravity_moment(m)) for qi in q]) + J.T @ [
+        0, 0, dyn.platform_mass(m.body) * m.body.g, 0]
+    np.testing.assert_allclose(u, hold / dyn.arm_torque_per_volt(m.drive), rtol=1e-9)   # e = ė = 0: compensation only
+    np.testing.assert_allclose(c.state.pose, P, atol=1e-12)                              # FK of the encoders
 
 
 @pytest.fixture(scope='module')
@@ -37,7 +40,7 @@ def cells(tmp_path_factory):
         short = out / f'{platform}_short.yaml'
         short.write_text(f'/**: {{ros__parameters: {{duration: {duration}}}}}\n')
         for law in LAWS:
-            ts = runner.run_files([str(CONFIG / base), str(CONFIG / 'laws' / f'{law}.yaml'), str(short)])
+            ts = runner.run_files([str(CONFIG / base), str(CONFIG / 'laws' / f'{law}.yaml'), str(short)], 'numba')
             bags.append(write_timeseries_bag(ts, out / f'{platform}_{law}.mcap', law))
     return matrix.write_matrix(bags, out / 'matrix'), out
 

@@ -7,7 +7,8 @@ factor into the run (1.5, 2.25, 4.5 s). The full 40 s runs are ``scripts/par4_jo
 import numpy as np
 import pytest
 
-from parasync_core import runner
+from parasync_core.setups import load_run
+from parasync_core.sim import runner
 from parasync_record import analysis, report
 from parasync_record.export import write_timeseries_bag
 
@@ -38,7 +39,7 @@ def overlay(tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def runs(overlay):
-    return {(c, law): analysis.analyse_timeseries(runner.run_files(files(c, law, overlay)), series=True)
+    return {(c, law): analysis.analyse_timeseries(runner.run_files(files(c, law, overlay), 'numba'), series=True)
             for c in CASES for law in LAWS}
 
 
@@ -91,10 +92,9 @@ def test_report_has_tables_3_to_8_in_degrees(runs, tmp_path):
 def test_printed_spd_tde_without_drive_train_damping_diverges_and_the_report_says_so(overlay, tmp_path):
     frictionless = tmp_path / 'frictionless.yaml'
     frictionless.write_text('plant: {ros__parameters: {viscous: [0.0, 0.0, 0.0, 0.0], coulomb: [0.0, 0.0, 0.0, 0.0]}}\n')
-    from parasync_core.config import load_run
     cfg = load_run(files('case1', 'spd_tde', overlay) + [str(frictionless)])
-    assert cfg.controller.parts['tde_condition'] < 1.0                   # eq. 25 holds …
-    ts = runner.run(cfg)
+    assert cfg.controller.tde_condition < 1.0                            # eq. 25 holds …
+    ts = runner.run(cfg, 'numba')
     bag = write_timeseries_bag(ts, tmp_path / 'unstable.mcap', 'spd_tde')
     h = analysis.analyse(bag)['health']                                  # … and yet it diverges
     assert h['diverged'] and h['saturation_total'] > 0.1 and 'fatal_following_error' in h['trips']

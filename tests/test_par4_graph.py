@@ -1,7 +1,7 @@
 """The Par4 through the real node graph: one short SPD–TDE run of case 3 equals the in-process runner bit for bit."""
 import numpy as np
 
-from parasync_core import runner
+from parasync_core.sim import runner
 from parasync_record import analysis
 
 import graph_runs as gr
@@ -23,7 +23,7 @@ def test_par4_graph_run_equals_the_in_process_runner(tmp_path):
     assert len(g.t) == len(r.t) == 200 and g.q_meas.shape == (200, 4)
     for f in FIELDS:
         np.testing.assert_array_equal(getattr(g, f), getattr(r, f), err_msg=f)
-    assert (g.meta['platform'], g.meta['scenario'], g.meta['L1']) == ('par4', 'case3', 0.181)
+    assert (g.meta['platform'], g.meta['scenario'], g.meta['rig']['L1']) == ('par4', 'case3', 0.181)
     assert g.meta['command_limit'] == [8.0] * 4
     faults_seen = [(e['tick'], e['fault']) for e in g.meta['cabinet_events'] if e['event'] == 'fault_injected']
     assert faults_seen == [(e['tick'], e['fault']) for e in r.meta['events'] if e['event'] == 'fault_injected']
