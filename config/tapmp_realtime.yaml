@@ -20,6 +20,6 @@ plant:
   ros__parameters:
     engine: numba                 # compiled per-tick transition (equal bit for bit); numpy needs ≈ 0.4 ms per tick
     substeps: 1                   # RK4 steps per servo period
-    command_delay: 0              # the transport is the delay: a command answers the previous reading
+    command_delay: [0, 0, 0]      # the transport is the delay: a command answers the previous reading
     safety:
       watchdog_ticks: 20          # 20 ms without a fresh command → amplifiers off

@@ -41,7 +41,7 @@ plant:
     force_per_command_unit: 1.0   # N per command unit (SI convention: command = force)
     encoder_lsb: 1.0e-7           # m, 100 nm grating (RGH22S30D61)
     noise_std: 2.0e-8             # m, encoder read noise before quantization
-    command_delay: 1              # servo periods of computation delay (command k applied from t_(k+1))
+    command_delay: [1, 1, 1]      # servo periods of computation delay per motor (command k applied from t_(k+1))
     start: on_trajectory          # on_trajectory | at_rest
     seed: 1
     engine: numba                 # the plant's kernels compiled (numpy: run by CPython; the same numbers, tested)

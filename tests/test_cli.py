@@ -20,4 +20,4 @@ def test_check_and_both_engines_save_identical_runs(tmp_path, capsys):
     bad = tmp_path / 'bad.yaml'
     bad.write_text('plant: {ros__parameters: {seed: 1.5}}\n')
     assert main([*files, str(bad), '--check']) == 2
-    assert 'bad.yaml: plant.seed: expected an integer' in capsys.readouterr().err
+    assert 'bad.yaml: plant.seed: 1.5 would be ignored by node plant' in capsys.readouterr().err   # rcl keeps 1

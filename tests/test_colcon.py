@@ -38,5 +38,5 @@ def test_colcon_build_and_run_installed_executables(tmp_path):
                            '--params-file', str(config / 'tapmp_sim.yaml'), '--params-file', str(bad)],
                           env=run_env, capture_output=True, text=True, timeout=60)
     assert node.returncode == 2
-    assert 'bad.yaml: plant.viscous: expected one per joint: finite numbers ≥ 0 [N·s/m], got [1.0, 2.0]' in \
+    assert 'bad.yaml: plant.viscous: expected 3 finite numbers ≥ 0 [N·s/m] (one per joint), got [1.0, 2.0]' in \
         node.stderr

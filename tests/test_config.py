@@ -29,13 +29,19 @@ def test_law_overlay_overrides_the_base_file():
 
 
 @pytest.mark.parametrize('overlay,message', [
-    ('plant: {ros__parameters: {viscous: [1.0, 2.0]}}', 'plant.viscous: expected one per joint: finite numbers'),
-    ('plant: {ros__parameters: {seed: "one"}}', 'plant.seed: expected an integer'),
+    ('plant: {ros__parameters: {viscous: [1.0, 2.0]}}', 'plant.viscous: expected 3 finite numbers ≥ 0 [N·s/m] (one per joint), got [1.0, 2.0]'),
+    ('plant: {ros__parameters: {seed: yes}}', 'plant.seed: expected an integer'),   # rcl: a boolean outranks
+    ('plant: {ros__parameters: {noise_std: "none"}}',      # rcl would keep BASE's double silently
+     "plant.noise_std: 'none' would be ignored by node plant: "),
+    ('plant: {ros__parameters: {substeps: 1.0}}',          # …and BASE's integer over this double
+     'and ROS 2 keeps an integer over a double (write the key with one type in every file)'),
+    ('plant: {ros__parameters: {seed: 3}}\n/**: {ros__parameters: {substeps: 2}}',   # plant outranks /** in BASE
+     '/**.substeps: 2 would be ignored by node plant: '),
     ('plant: {ros__parameters: {frobnicate: 1}}', 'plant.frobnicate: unknown parameter'),
     ('plant: {ros__parameters: {start: sideways}}', 'plant.start: expected one of on_trajectory, at_rest'),
     ('controller: {ros__parameters: {law: lqr}}', 'controller.law: expected one of'),
     ('controller: {ros__parameters: {gains: {sc_dc: {D: [200, -1, 200]}}}}',
-     'controller.gains.sc_dc.D: expected one per joint: finite numbers > 0'),
+     'controller.gains.sc_dc.D: expected 3 finite numbers > 0 [1/s] (one per joint), got [200, -1, 200]'),
     ('controller: {ros__parameters: {gains: {sc_dc: {gamma: 1}}}}', 'controller.gains.sc_dc.gamma: unknown parameter'),
     ('controller: {ros__parameters: {servo_period: 2.0e-4}}', 'differs from the plant'),
     ('tracker: {ros__parameters: {a: 1}}', "unknown node section 'tracker'"),

@@ -4,10 +4,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from parasync_core.config import ConfigError, build_controller, load_run
 from parasync_core.control.compensation import tde_condition
-from parasync_core.control.controller import Reference
-from parasync_core.par4 import dynamics as dyn
+from parasync_core.control.controller import Controller, Reference
+from parasync_core.params.reader import ConfigError
+from parasync_core.platforms.par4 import dynamics as dyn
+from parasync_core.platforms.par4 import kinematics as kin
+from parasync_core.setups import load_run
 
 from conftest import CONFIG
 
@@ -18,7 +20,7 @@ T = np.array([[1, -1, 0, 0], [0, 1, -1, 0], [0, 0, 1, -1], [-1, 0, 0, 1.0]])   #
 
 
 def controller(law):
-    return build_controller(load_run([BASE, str(CONFIG / 'laws' / f'{law}.yaml')]).controller)
+    return Controller(load_run([BASE, str(CONFIG / 'laws' / f'{law}.yaml')]).controller, 'numpy')
 
 
 def ref(q, qd=(0, 0, 0, 0), qdd=(0, 0, 0, 0)):
@@ -73,7 +75,7 @@ def test_tde_sees_the_command_clipped_at_the_amplifier_input_range():
 
 def test_eq_25_holds_for_table_2_and_refuses_a_bad_m_bar(tmp_path):
     cfg = load_run([BASE, str(CONFIG / 'laws' / 'spd_tde.yaml')])
-    assert 0.9 < cfg.controller.parts['tde_condition'] < 1.0          # Table 2's M̄ = 0.0006 V·s²/rad: holds
+    assert 0.9 < cfg.controller.tde_condition < 1.0          # Table 2's M̄ = 0.0006 V·s²/rad: holds
     bad = tmp_path / 'bad.yaml'
     bad.write_text('controller: {ros__parameters: {law: spd_tde, gains: {spd_tde: {M_bar: [0.05, 0.05, 0.05, 0.05]}}}}\n')
     with pytest.raises(ConfigError) as exc:
@@ -83,8 +85,8 @@ def test_eq_25_holds_for_table_2_and_refuses_a_bad_m_bar(tmp_path):
 
 
 def test_tde_condition_is_the_spectral_norm_of_i_minus_m_inverse_m_bar():
-    model = dyn.Par4Model()
-    M = model.command_mass_matrix(np.array([0.0, -0.04, -0.5, 0.0]))
+    model = dyn.model()
+    M = dyn.command_mass_matrix(model, np.array([0.0, -0.04, -0.5, 0.0]))
     M_bar = np.full(4, 0.0006)
     Q = np.eye(4) - np.linalg.inv(M) @ np.diag(M_bar)
     assert tde_condition(M, M_bar) == pytest.approx(np.linalg.svd(Q, compute_uv=False)[0], rel=1e-12)
@@ -93,18 +95,26 @@ def test_tde_condition_is_the_spectral_norm_of_i_minus_m_inverse_m_bar():
 
 def test_par4_parameter_files_load_and_refuse_what_does_not_belong(tmp_path):
     cfg = load_run([BASE, str(CONFIG / 'par4' / 'case3.yaml'), str(CONFIG / 'laws' / 'pd.yaml')])
-    assert cfg.plant.params.platform == 'par4' and cfg.plant.ticks == 8000 and cfg.plant.scenario == 'case3'
-    assert cfg.reference.geometry == cfg.plant.params.geometry and cfg.controller.parts['gains']['kp'].size == 4
+    assert cfg.plant.platform.name == 'par4' and cfg.plant.ticks == 8000 and cfg.plant.scenario == 'case3'
+    assert cfg.reference.geometry == kin.Geometry.of(cfg.plant.params.field('body').field('geometry'))
+    assert len(cfg.controller.values['kp']) == 4 and cfg.controller.gains.feedback.kp.size == 4
     faults = {(f.start, f.motors, f.value) for f in cfg.plant.safety.faults}
     assert faults == {(10.0, (1,), 0.85), (15.0, (2,), 0.75), (15.0, (3,), 0.8), (30.0, (4,), 0.75)}
-    assert load_run([BASE, str(CONFIG / 'par4' / 'case2.yaml')]).plant.params.body.payload == 2.0
+    assert load_run([BASE, str(CONFIG / 'par4' / 'case2.yaml')]).plant.params.body.body.payload == 2.0
     for overlay, message in [
         ('plant: {ros__parameters: {force_limit: [1, 1, 1]}}', 'plant.force_limit: unknown parameter'),
-        ('plant: {ros__parameters: {viscous: [1.0, 2.0, 3.0]}}', 'plant.viscous: expected 4 numbers'),
-        ('plant: {ros__parameters: {command_delay: [0, 0, 0.5, 1]}}', 'plant.command_delay: expected integers'),
-        ('plant: {ros__parameters: {body: {elbow_fraction: 1.5}}}', 'plant.body.elbow_fraction: expected a fraction'),
+        ('plant: {ros__parameters: {viscous: [1.0, 2.0, 3.0]}}',
+         'plant.viscous: expected 4 finite numbers ≥ 0 [N·m·s/rad] (one per joint)'),
+        ('plant: {ros__parameters: {command_delay: [0.0, 0.0, 0.5, 1.0]}}',   # rcl keeps BASE's integers
+         'plant.command_delay: [0.0, 0.0, 0.5, 1.0] would be ignored by node plant'),
+        ('plant: {ros__parameters: {command_delay: [0.0, 0.0, 1.0, 1.0]}}',
+         'ROS 2 keeps a list of integers over a list of doubles'),
+        ('plant: {ros__parameters: {command_delay: [0, 0, 0.5, 1]}}',      # rcl: one type per list
+         'plant.command_delay: a list must hold values of one type'),
+        ('plant: {ros__parameters: {body: {elbow_fraction: 1.5}}}',
+         'plant.body.elbow_fraction: expected a finite number 0 … 1'),
         ('/**: {ros__parameters: {trajectory: {center: [0.0, 0.0, -0.2]}}}', 'trajectory.center: expected a circle'),
-        ('/**: {ros__parameters: {platform: delta}}', "platform: expected one of ('tapmp', 'par4')"),
+        ('/**: {ros__parameters: {platform: delta}}', "platform: unknown platform 'delta' (registered: tapmp, par4)"),
     ]:
         bad = tmp_path / 'bad.yaml'
         bad.write_text(overlay + '\n')
@@ -115,5 +125,5 @@ def test_par4_parameter_files_load_and_refuse_what_does_not_belong(tmp_path):
 
 def test_the_tapmp_default_is_untouched_by_the_platform_key():
     cfg = load_run([str(CONFIG / 'tapmp_sim.yaml')])
-    assert cfg.plant.params.platform == 'tapmp' and cfg.controller.parts['command_limit'].size == 3
-    assert dataclasses.replace(cfg.reference).platform == 'tapmp'
+    assert cfg.plant.platform.name == 'tapmp' and cfg.controller.gains.limit.size == 3
+    assert dataclasses.replace(cfg.reference).platform.name == 'tapmp'

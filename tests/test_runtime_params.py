@@ -66,7 +66,7 @@ def tune_mid_run(tmp_path, monkeypatch, domain: int, read_only: dict, *overlays)
         gr.wait_for_progress(tmp_path / 'tuned.logs' / 'plant.log')
         bad = set_params(op, 'controller', {'gains.sc_dc.D': [200.0, -1.0, 200.0]})
         assert not bad[0].successful and \
-            'gains.sc_dc.D: expected one per joint: finite numbers > 0 [1/s], got [200.0, -1.0, 200.0]' in bad[0].reason
+            'gains.sc_dc.D: expected 3 finite numbers > 0 [1/s] (one per joint), got [200.0, -1.0, 200.0]' in bad[0].reason
         ro = set_params(op, 'controller', read_only)
         assert not ro[0].successful and 'read-only' in ro[0].reason
         ok = set_params(op, 'controller', {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]})

@@ -20,10 +20,12 @@ BASE = str(CONFIG / 'tapmp_sim.yaml')
 
 @pytest.mark.parametrize('overlay,message', [
     ('plant: {ros__parameters: {force_limit: [300.0, 300.0]}}',
-     'plant.force_limit: expected one per joint: a number > 0 [N], got [300.0, 300.0]'),
-    ('plant: {ros__parameters: {encoder_lsb: "fine"}}', 'plant.encoder_lsb: expected a finite number'),
+     'plant.force_limit: expected 3 numbers > 0 [N] (one per joint), got [300.0, 300.0]'),
+    ('plant: {ros__parameters: {encoder_lsb: "fine"}}',     # rcl would keep BASE's double: refused
+     "plant.encoder_lsb: 'fine' would be ignored by node plant: "),
+    ('plant: {ros__parameters: {encoder_lsb: on}}', 'plant.encoder_lsb: expected a finite number'),
     ('controller: {ros__parameters: {gains: {sc_dc: {lambda_v: [150.0, -1.0, 108.5]}}}}',
-     'controller.gains.sc_dc.lambda_v: expected one per joint: finite numbers > 0'),
+     'controller.gains.sc_dc.lambda_v: expected 3 finite numbers > 0 [N·s/m] (one per joint), got [150.0, -1.0, 108.5]'),
     ('controller: {ros__parameters: {typo_key: 1}}', 'controller.typo_key: unknown parameter'),
     ('trajectory: {ros__parameters: {servo_period: 5.0e-3}}', "differs from the plant's servo period"),
     ('plant: {ros__parameters: [1, 2]}', "plant: 'ros__parameters' must be a mapping"),

@@ -73,21 +73,26 @@ class Param:
         return f"{_num(lo)}{' (excl.)' if self.open_low else ''} … {_num(hi)}{' (excl.)' if self.open_high else ''}"
 
     def expected(self, joints: int | None = None) -> str:
-        """What a valid value is, for error messages (``joints``: the platform's, for per-joint arrays)."""
-        what = {'double': 'a finite number' if self.finite else 'a number', 'integer': 'an integer',
-                'bool': 'true or false', 'string': 'a string'}[self.element]
-        if self.choices:
-            what = 'one of ' + ', '.join(map(str, self.choices))
-        rng = self.range_text()
-        if rng:
-            what += f' {rng}'
-        if self.unit and self.unit != '1':
-            what += f' [{self.unit}]'
+        """What a valid value is, for error messages (``joints``: the platform's, for per-joint arrays), e.g.
+        'a finite number > 0 [s]', '3 finite numbers ≥ 0 [N·s/m] (one per joint)'."""
         if self.is_array:
-            per_joint = f'{joints} (one per joint) of' if joints else 'one per joint:'
-            n = {None: 'a list of', JOINTS: per_joint}.get(self.size, f'{self.size} of')
-            return f'{n} {what}'.replace(' a finite number', ' finite numbers').replace(' an integer', ' integers')
-        return what
+            what = {'double': 'finite numbers' if self.finite else 'numbers', 'integer': 'integers',
+                    'bool': 'booleans', 'string': 'strings'}[self.element]
+            if self.choices:
+                what += ', each one of ' + ', '.join(map(str, self.choices))
+        else:
+            what = {'double': 'a finite number' if self.finite else 'a number', 'integer': 'an integer',
+                    'bool': 'true or false', 'string': 'a string'}[self.element]
+            if self.choices:
+                what = 'one of ' + ', '.join(map(str, self.choices))
+        rng = self.range_text()
+        what += f' {rng}' if rng else ''
+        what += f' [{self.unit}]' if self.unit and self.unit != '1' else ''
+        if not self.is_array:
+            return what
+        if self.size == JOINTS:
+            return f'{joints} {what} (one per joint)' if joints else f'{what}, one per joint'
+        return f'{self.size} {what}' if self.size is not None else f'a list of {what}'
 
     def with_default(self, default: Any) -> 'Param':
         return replace(self, default=default)

@@ -1,8 +1,9 @@
 """ROS 2 parameter files → validated values, for the in-process runner and the nodes alike.
 
 The files are real ``--params-file`` files: one ``<node>: ros__parameters:`` section per node plus a
-``/**: ros__parameters:`` section shared by all nodes. Several files are merged in order, later values
-overriding earlier ones, as ``ros2 run … --params-file a --params-file b`` does. Nested keys are flattened with
+``/**: ros__parameters:`` section shared by all nodes. Several files are merged as ``ros2 run … --params-file a
+--params-file b`` merges them (:func:`load_param_files`: later values override earlier ones; where rcl would
+silently keep an earlier value instead, the later file is refused). Nested keys are flattened with
 dots exactly as rclpy names them (``gains.sc_dc.lambda_p``), so the in-process runner and the nodes read the same
 flat names through the same :class:`Reader`: same file, same numbers. Scalars are read exactly as rcl's parser
 reads them (:func:`rcl_scalar`: ``1e-4`` is a number, ``12:30`` a string, ``y`` true — where PyYAML's YAML 1.1
@@ -155,15 +156,34 @@ def _check_values(path: str, node: str, flat: dict[str, Any]) -> None:
                                   f'strings or all booleans), got {v!r}')
 
 
-def load_param_files(paths: list[str | Path]) -> dict[str, Flat]:
-    """Merge parameter files into one :class:`Flat` per node (shared ``/**`` values included)."""
-    merged = {n: Flat(n, {}, {}) for n in NODES}
-    for path in paths:
+_SLOTS = ('a boolean', 'an integer', 'a double', 'a string', 'a list of booleans', 'a list of integers',
+          'a list of doubles', 'a list of strings')
+
+
+def rcl_slot(value: Any) -> int:
+    """rcl keeps one value per type for each key of a section, and rclpy reads the first that is set in the order
+    of :data:`_SLOTS`: a later file's value replaces an earlier one of its own type only."""
+    def kind(x: Any) -> int:
+        return 0 if isinstance(x, bool) else 1 if isinstance(x, int) else 2 if isinstance(x, float) else 3
+    return 4 + kind(value[0]) if isinstance(value, list) else kind(value)
+
+
+@dataclass
+class _Given:
+    value: Any
+    index: tuple[int, int]  # where it was written: (file in the order given, section in the file)
+    path: str
+    section: str
+
+
+def _sections(paths: list[str | Path]) -> dict[str, dict[str, dict[int, _Given]]]:
+    """section → key → rcl slot → what was given, the sections in the order they first appear (as rcl keeps them)."""
+    sections: dict[str, dict[str, dict[int, _Given]]] = {}
+    for i, path in enumerate(paths):
         doc = read_yaml(path) or {}
         if not isinstance(doc, dict):
             raise ConfigError(f'{path}: expected a mapping of node names, got {type(doc).__name__}')
-        for node, section in doc.items():
-            targets = NODES if node == SHARED else (node,)
+        for j, (node, section) in enumerate(doc.items()):
             if node != SHARED and node not in NODES:
                 raise ConfigError(f'{path}: unknown node section {node!r} (expected one of {NODES} or /**)')
             if not isinstance(section, dict) or set(section) != {'ros__parameters'}:
@@ -173,11 +193,42 @@ def load_param_files(paths: list[str | Path]) -> dict[str, Flat]:
                 raise ConfigError(f"{path}: {node}: 'ros__parameters' must be a mapping of parameter names")
             flat = flatten(body)
             _check_values(str(path), node, flat)
+            keys = sections.setdefault(node, {})
             for key, value in flat.items():
-                for t in targets:
-                    merged[t].values[key] = value
-                    merged[t].origin[key] = str(path)
+                keys.setdefault(key, {})[rcl_slot(value)] = _Given(value, (i, j), str(path), node)
+    return sections
+
+
+def load_param_files(paths: list[str | Path]) -> dict[str, Flat]:
+    """Merge parameter files into one :class:`Flat` per node exactly as rclpy does for ``--params-file a
+    --params-file b``: a node takes the ``/**`` section and its own, in the order the two first appear in the
+    files (the later one overrides), and a key takes the value of the first set :func:`rcl_slot`. Where that makes
+    a value written later silently ineffective (an earlier one has another type, or stands in the section that
+    outranks), it is refused, naming both files: what a node is given is always the last value written for it."""
+    sections = _sections(paths)
+    merged = {}
+    for node in NODES:
+        won: dict[str, _Given] = {}
+        for name, keys in sections.items():
+            if name in (SHARED, node):
+                won.update({key: slots[min(slots)] for key, slots in keys.items()})
+        for name, keys in sections.items():
+            if name in (SHARED, node):
+                for key, slots in keys.items():
+                    _refuse_if_ignored(node, key, max(slots.values(), key=lambda g: g.index), won[key])
+        merged[node] = Flat(node, {k: g.value for k, g in won.items()}, {k: g.path for k, g in won.items()})
     return merged
+
+
+def _refuse_if_ignored(node: str, key: str, latest: _Given, winner: _Given) -> None:
+    if latest.index <= winner.index:
+        return
+    why = (f'ROS 2 keeps {_SLOTS[rcl_slot(winner.value)]} over {_SLOTS[rcl_slot(latest.value)]} (write the key '
+           'with one type in every file)' if winner.section == latest.section else
+           f'the {winner.section} section outranks {latest.section} (sections take effect in the order they first '
+           f'appear; set it under {winner.section})')
+    raise ConfigError(f'{latest.path}: {latest.section}.{key}: {latest.value!r} would be ignored by node {node}: '
+                      f'{winner.path} gives {winner.section}.{key} = {winner.value!r}, and {why}')
 
 
 class Reader:
@@ -256,9 +307,8 @@ class Reader:
         if isinstance(x, bool) or not isinstance(x, (int, float)):
             bad()
         if kind == 'integer':
-            if isinstance(x, float) and not x.is_integer():
+            if not isinstance(x, int):      # 1.0 is a double in ROS 2 (rclpy refuses it for an integer too)
                 bad()
-            x = int(x)
         else:
             x = float(x)
             if math.isnan(x) or (p.finite and not math.isfinite(x)):
