@@ -20,7 +20,7 @@ from parasync_core import topics
 from parasync_core.control.controller import Controller, Reference
 from parasync_core.params.reader import ConfigError, Flat
 from parasync_core.refbuffer import ReferenceBuffer
-from parasync_core.setups import controller_from, declarations
+from parasync_core.setups import controller_from
 from parasync_ros import graph, params, wire
 from parasync_ros.stamps import tick_of_ns
 
@@ -37,19 +37,19 @@ def warm_up(setup) -> None:
         Controller(setup).step(q, Reference(q, q, q, x, x, x), setup.servo_period)
 
 
+def tunable(setup, declaration, key: str) -> bool:
+    """Only the active law's gains may change during a run (their declarations say ``runtime``)."""
+    return bool(declaration and declaration.runtime and key.startswith(f'gains.{setup.law.name}.'))
+
+
 class ControllerNode(graph.GraphNode):
     def __init__(self) -> None:
         super().__init__(NAME)
-        flat = params.flat_from_node(self, sys.argv)
-        opts = graph.GraphOptions.read(flat)
+        self.setup, self.flat, opts = self.configure(controller_from, tunable)
         self.with_recorder, self.timeout = opts.recorder, opts.timeout
-        self.setup = controller_from(flat)
         self.controller = Controller(self.setup)   # the law's kernels on controller.engine (compiled here, or loaded)
         warm_up(self.setup)
-        self.flat = flat
         self.retuned: tuple[dict, object] | None = None
-        decls = declarations(NAME, self.setup.platform)
-        params.redeclare_described(self, flat, decls, lambda key: self.tunable(decls, key))
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.tick_ns = topics.tick_ns(self.setup.servo_period)
         self.need_task = self.setup.law.needs_task
@@ -63,11 +63,6 @@ class ControllerNode(graph.GraphNode):
         for topic, space in ((topics.REFERENCE_JOINT, 'joint'), (topics.REFERENCE_TASK, 'task')):
             self.subscribe(JointTrajectory, topic, lambda m, s=space: self.on_reference(m, s), raw=True)
         self.start_loop(opts.wait)
-
-    def tunable(self, decls, key: str) -> bool:
-        """Only the active law's gains may change during a run (their declarations say ``runtime``)."""
-        p = decls.get(key)
-        return bool(p and p.runtime and key.startswith(f'gains.{self.setup.law.name}.'))
 
     def on_set_parameters(self, changes) -> SetParametersResult:
         """Validate a gain change with the same builders as start-up; apply it from the next tick on."""

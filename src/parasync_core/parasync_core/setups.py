@@ -318,6 +318,7 @@ def controller_from(flat: Flat) -> ControllerSetup:
     values = {g.name: r(f'gains.{law.name}.{g.name}') for g in law.gains}
     model = platform.model(r)
     path = platform.path(r)
+    platform.check_path(r, path)
     tde = check_tde(r, law, values, model, platform, path) if law.time_delay else None
     setup = ControllerSetup(platform, law, values, law.gains_of(values, r('command_limit')), model,
                             r('servo_period'), r('engine'), tde)

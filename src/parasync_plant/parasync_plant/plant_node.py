@@ -28,7 +28,7 @@ from trajectory_msgs.msg import JointTrajectory
 from parasync_core import topics
 from parasync_core.refbuffer import ReferenceBuffer
 from parasync_core.servo_stats import ServoStats
-from parasync_core.setups import declarations, plant_from
+from parasync_core.setups import plant_from
 from parasync_core.sim.plant import NoiseStream
 from parasync_core.sim.runner import noise_width
 from parasync_core.sim.servo import Rig
@@ -42,11 +42,8 @@ SERVICE_EVERY = 50   # real time: ticks between executor passes (services, event
 class PlantNode(graph.GraphNode):
     def __init__(self) -> None:
         super().__init__(NAME)
-        flat = params.flat_from_node(self, sys.argv)
-        self.setup = plant_from(flat)
+        self.setup, _, self.g = self.configure(plant_from)
         self.platform = self.setup.platform
-        params.redeclare_described(self, flat, declarations(NAME, self.platform), lambda key: False)
-        self.g = graph.GraphOptions.read(flat)
         self.timeout = self.g.timeout
         self.ts = self.setup.servo_period
         self.tick_ns = topics.tick_ns(self.ts)

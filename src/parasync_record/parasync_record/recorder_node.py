@@ -38,24 +38,29 @@ from contextlib import ExitStack
 from typing import Any, Callable
 
 import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from parasync_core import topics as tp
-from parasync_ros.params import descriptor
+from parasync_core.params.reader import ConfigError, Reader
+from parasync_ros.params import flat_from_node, params_files, redeclare_described
 
 from .bag_writer import BagWriter
 from .cdr_stamp import STAMPED_TYPES, stamp_ns
 from .qos import offered_qos_profiles_yaml, to_rclpy
-from .recorder_params import RECORDER
+from .recorder_params import RECORDER, check_run
 
 EXIT_OK = 0
 EXIT_TIMEOUT = 3
 EXIT_ERROR = 1
+EXIT_CONFIG = 2
 #: Longest a wait blocks, so signals and the timeout are seen promptly (the loop never waits when busy).
 WAIT_NS = 100_000_000
+#: The recorder's parameters that may change while it records.
+RUNTIME = ('timeout', 'flush_every', 'batch_ms')
 #: How often the matched publishers are checked (see Recorder.announce_matched).
 MATCH_CHECK_S = 0.05
 _NAME = 'recorder'
@@ -139,32 +144,25 @@ class _Takers:
 class Recorder(Node):
     """Subscribes to the graph's topics and writes them to a BagWriter; see the module docstring."""
 
-    def __init__(self, composed: bool = False, **kwargs):
+    def __init__(self, composed: bool = False, argv: list[str] | None = None, **kwargs):
         """``composed``: the recorder shares a process and its wait loop with other nodes (the composed cabinet,
         ``parasync_ros.graph.Loop``): each message is written from its subscription's callback, ``housekeeping``
-        is called from that loop, and ``run`` is not used."""
+        is called from that loop, and ``run`` is not used. ``argv``: the command line (default sys.argv), whose
+        parameter files are checked as ``parasync-sim --check`` checks them."""
         super().__init__(_NAME, **kwargs)
         self.composed = composed
-        self._declare()
-        output = self.get_parameter('output').value
-        if not output:
-            raise ValueError('parameter "output" (path of the .mcap bag) is required')
-        self.output = str(output)
-        self.topics = [t for t in self.get_parameter('topics').value if t]
-        unknown = [t for t in self.topics if t not in tp.TYPES]
-        if unknown:
-            raise ValueError(f'unknown topics {unknown}; known: {list(tp.TYPES)}')
-        self.stop_on_complete = bool(self.get_parameter('stop_on_complete').value)
-        self.expect_nodes = [n for n in self.get_parameter('expect_nodes').value if n]
-        self.timeout = float(self.get_parameter('timeout').value)
-        chunk_size = int(self.get_parameter('chunk_size').value)
-        self.queue_depth = int(self.get_parameter('queue_depth').value)
-        self.stream_reliability = str(self.get_parameter('stream_reliability').value)
-        if self.stream_reliability not in ('best_effort', 'reliable'):
-            raise ValueError(f"parameter stream_reliability: expected 'best_effort' or 'reliable', "
-                             f"got {self.stream_reliability!r}")
-        self.batch_s = max(0.0, float(self.get_parameter('batch_ms').value) * 1e-3)
-        self.flush_every = max(0.0, float(self.get_parameter('flush_every').value))
+        r = self._read_parameters(sys.argv if argv is None else argv)
+        self.output = r('output')
+        r.require('output', bool(self.output), 'the path of the .mcap bag to write', self.output)
+        self.topics = list(r('topics'))
+        self.stop_on_complete = r('stop_on_complete')
+        self.expect_nodes = list(r('expect_nodes'))
+        self.timeout = r('timeout')
+        chunk_size = r('chunk_size')
+        self.queue_depth = r('queue_depth')
+        self.stream_reliability = r('stream_reliability')
+        self.batch_s = r('batch_ms') * 1e-3
+        self.flush_every = r('flush_every')
         self._flushed_at = time.monotonic()
 
         self.bag = BagWriter(self.output, chunk_size=chunk_size)
@@ -204,14 +202,23 @@ class Recorder(Node):
         self.publish_event({'event': 'recorder_ready', 'node': _NAME, 'output': self.output,
                             'topics': self.topics})
 
-    def _declare(self) -> None:
-        """Declare the recorder's parameters (:data:`~parasync_record.recorder_params.RECORDER`) with their
-        descriptors; read only but the timing ones; any numeric type accepted (the values are checked below)."""
+    def _read_parameters(self, argv: list[str]) -> Reader:
+        """The recorder's parameters (:data:`~parasync_record.recorder_params.RECORDER`): the run's parameter files
+        checked first, as ``parasync-sim --check`` checks them (:func:`~.recorder_params.check_run`); then every
+        parameter declared with its default, the values rclpy holds (files and ``-p``) validated by the core's
+        :class:`~parasync_core.params.reader.Reader`, and re-declared with their descriptors (read only but the
+        timing ones), so rclpy's own range checks never see a value the core has not checked."""
+        if params_files(argv):
+            check_run(params_files(argv))
         for p in RECORDER:
-            default = '' if p.default is None else (list(p.default) if isinstance(p.default, tuple) else p.default)
-            d = descriptor(p, p.name, default, read_only=p.name not in ('timeout', 'flush_every', 'batch_ms'))
-            d.dynamic_typing = p.type == 'double'
-            self.declare_parameter(p.name, default, d)
+            default = list(p.default) if isinstance(p.default, tuple) else p.default
+            self.declare_parameter(p.name, default, ParameterDescriptor(dynamic_typing=True))
+        flat = flat_from_node(self, argv)
+        r = Reader(flat, RECORDER)
+        for p in RECORDER:
+            r(p.name)
+        redeclare_described(self, flat, RECORDER, lambda key: key in RUNTIME)
+        return r
 
     def _reader_qos(self, topic: str):
         """The graph's QoS for ``topic`` with a history of at least ``queue_depth``: a KEEP_LAST reader whose
@@ -387,6 +394,9 @@ def main(args: list[str] | None = None) -> int:
         code = recorder.run()
     except (KeyboardInterrupt, ExternalShutdownException):
         code = recorder.close() if recorder is not None else EXIT_OK
+    except ConfigError as exc:
+        print(f'[recorder] configuration error: {exc}', file=sys.stderr)
+        code = EXIT_CONFIG
     except Exception as exc:  # noqa: BLE001 - report, close the bag, exit non-zero
         print(f'recorder: {type(exc).__name__}: {exc}', file=sys.stderr)
         if recorder is not None:

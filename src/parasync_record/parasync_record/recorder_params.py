@@ -3,7 +3,11 @@ with their descriptors, ``parasync-sim --check`` validates a file's ``recorder``
 from __future__ import annotations
 
 from parasync_core import topics as tp
+from pathlib import Path
+
 from parasync_core.params.declare import Declarations, Param
+from parasync_core.params.reader import Reader, load_param_files
+from parasync_core.setups import ROS_NAME, RunConfig, declarations, load_run, platform_of
 
 
 from .bag_writer import DEFAULT_CHUNK_SIZE
@@ -11,12 +15,12 @@ from .bag_writer import DEFAULT_CHUNK_SIZE
 DEFAULT_QUEUE_DEPTH = 10000         # reader history per topic: ≥ 3 s of the graph's ≈ 3,000 messages/s per topic
 
 RECORDER = Declarations.of([
-    Param('output', 'string', None, '', 'path of the .mcap bag to write'),
+    Param('output', 'string', '', '', 'path of the .mcap bag to write (required)'),
     Param('topics', 'string_array', tuple(tp.TYPES), '', 'topics to record', choices=tuple(tp.TYPES)),
     Param('stop_on_complete', 'bool', True, '', 'close and exit once every expected node announced its counts and '
           'they are all recorded'),
     Param('expect_nodes', 'string_array', ('plant', 'controller', 'trajectory'), '', 'nodes whose "published" event '
-          'ends the run', choices=('plant', 'controller', 'trajectory')),
+          'ends the run', name_pattern=ROS_NAME),
     Param('timeout', 'double', 30.0, 's', 'wall time without any message after which the recorder closes the bag '
           'and exits', low=0.0, open_low=True, high=1e6),
     Param('chunk_size', 'integer', DEFAULT_CHUNK_SIZE, 'bytes', 'MCAP chunk size (a killed recorder loses at most '
@@ -33,3 +37,13 @@ RECORDER = Declarations.of([
     Param('batch_ms', 'double', 2.0, 'ms', 'after taking messages, sleep this long before the next take (0: take '
           'as soon as data arrive)', low=0.0, high=1000.0),
 ])
+
+
+def check_run(paths: list[str | Path]) -> RunConfig:
+    """The run configuration of ``paths`` with every section validated, the recorder's included (a ConfigError
+    naming file, node and key): what ``parasync-sim --check`` and every node of the graph refuse."""
+    cfg = load_run(paths)
+    flat = load_param_files(paths)['recorder']
+    platform = platform_of(flat)
+    Reader(flat, declarations('recorder', platform) + RECORDER, platform.n_joints).check_unknown()
+    return cfg

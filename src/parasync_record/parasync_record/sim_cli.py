@@ -17,12 +17,11 @@ import time
 import numpy as np
 
 from parasync_core import metrics
-from parasync_core.params.reader import ConfigError, Reader, load_param_files
-from parasync_core.setups import declarations, load_run, platform_of
+from parasync_core.params.reader import ConfigError
 from parasync_core.sim import runner
 from parasync_core.timeseries import TimeSeries
 
-from .recorder_params import RECORDER
+from .recorder_params import check_run
 
 
 def summary_table(ts: TimeSeries, platform) -> str:
@@ -42,15 +41,6 @@ def summary_table(ts: TimeSeries, platform) -> str:
     return '\n'.join(rows)
 
 
-def check(paths: list[str]):
-    """The run configuration of ``paths``, every section validated (ConfigError naming file, node, key)."""
-    cfg = load_run(paths)
-    flat = load_param_files(paths)['recorder']
-    platform = platform_of(flat)
-    Reader(flat, declarations('recorder', platform) + RECORDER, platform.n_joints).check_unknown()
-    return cfg
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='parasync-sim', description=__doc__.split('\n')[0])
     ap.add_argument('configs', nargs='+', help='ROS 2 parameter files, merged in order')
@@ -61,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
                     help='numpy: the kernels in CPython (the reference path); numba: compiled (same numbers)')
     a = ap.parse_args(argv)
     try:
-        cfg = check(a.configs)
+        cfg = check_run(a.configs)
     except (ConfigError, OSError) as exc:
         print(f'parasync-sim: configuration error: {exc}', file=sys.stderr)
         return 2

@@ -23,7 +23,7 @@ from std_msgs.msg import String
 
 from parasync_core import topics
 from parasync_core.params.reader import ConfigError, Flat, Reader
-from parasync_core.setups import SHARED
+from parasync_core.setups import SHARED, declarations, load_run
 
 from . import params
 from .qos import profile
@@ -193,6 +193,22 @@ class GraphNode(Node):
         self.published: dict[str, int] = {}
         self.timeout = DEFAULT_TIMEOUT
 
+    def configure(self, build: Callable, tunable: Callable | None = None, argv: list[str] | None = None) -> tuple:
+        """This node's parameters through the core's builder ``build`` (``plant_from`` …, the very validation
+        ``parasync-sim --check`` runs, which checks the whole run's parameter files first), re-declared with the descriptors of their declarations — read only unless
+        ``tunable(setup, declaration, key)``; returns (setup, flat parameters, graph options)."""
+        argv = sys.argv if argv is None else argv
+        if params.params_files(argv):
+            load_run(params.params_files(argv))   # the run's files as parasync-sim --check sees them: a bad file,
+            # or sections that disagree (servo periods, durations), stop every node with the same message
+        flat = params.flat_from_node(self, argv)
+        options = GraphOptions.read(flat)
+        setup = build(flat)
+        decls = declarations(self.get_name(), setup.platform)
+        allow = (lambda key: tunable(setup, decls.get(key), key)) if tunable else (lambda key: False)
+        params.redeclare_described(self, flat, decls, allow)
+        return setup, flat, options
+
     def subscribe(self, msg_type, topic: str, callback: Callable, raw: bool = False) -> None:
         """Subscribe with the graph's QoS for ``topic``; every message counts as activity (see spin_until).
         ``raw``: the callback gets the serialized CDR bytes (parasync_ros.wire decodes the data path)."""
@@ -293,8 +309,11 @@ def main(node_name: str, build: Callable[[], GraphNode | tuple[GraphNode, ...]],
         code = 2
         print(f'[{node_name}] configuration error: {exc}', file=sys.stderr, flush=True)
     except (TimeoutError, RuntimeError) as exc:
-        code = 3
-        print(f'[{node_name}] {exc}', file=sys.stderr, flush=True)
+        if rclpy.ok():
+            code = 3
+            print(f'[{node_name}] {exc}', file=sys.stderr, flush=True)
+        else:       # a signal shut the context down under a publish or a wait: interrupted, not failed
+            code = 130
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 130
     finally:

@@ -7,16 +7,14 @@ first point, point j at time_from_start = j Ts. It keeps ``lead_chunks`` chunks 
 """
 from __future__ import annotations
 
-import sys
-
 import numpy as np
 from rosgraph_msgs.msg import Clock
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from parasync_core import topics
-from parasync_core.setups import declarations, reference_from
+from parasync_core.setups import reference_from
 from parasync_core.sim.reference import reference_arrays
-from parasync_ros import graph, params
+from parasync_ros import graph
 from parasync_ros.stamps import duration_msg, tick_of, time_msg
 
 NAME = 'trajectory'
@@ -36,11 +34,8 @@ def chunk_message(names: list[str], k0: int, tick_ns: int, pos: np.ndarray, vel:
 class TrajectoryNode(graph.GraphNode):
     def __init__(self) -> None:
         super().__init__(NAME)
-        flat = params.flat_from_node(self, sys.argv)
-        opts = graph.GraphOptions.read(flat)
+        self.setup, _, opts = self.configure(reference_from)
         self.with_recorder, self.timeout = opts.recorder, opts.timeout
-        self.setup = reference_from(flat)
-        params.redeclare_described(self, flat, declarations(NAME, self.setup.platform), lambda key: False)
         self.tick_ns = topics.tick_ns(self.setup.servo_period)
         self.ref = reference_arrays(self.setup)
         self.next_chunk = 0

@@ -93,7 +93,8 @@ def geometry(L1: float = TABLE_1['L1'], L2: float = TABLE_1['L2'], r: float = TA
     a = np.array([half + di[0], -half - di[1], -half - di[2], half + di[3]])
     b = np.array([hi[0], hi[1], -hi[2], -hi[3]])
     rho = np.hypot(a[2], b[2] - h / 2.0)
-    z = -np.sqrt(L2 * L2 - (r + L1 - rho) ** 2)
+    with np.errstate(invalid='ignore'):      # NaN for a geometry with no such pose: check_path refuses it
+        z = -np.sqrt(L2 * L2 - (r + L1 - rho) ** 2)
     return Struct('Par4Geometry', L1=float(L1), L2=float(L2), r=float(r), d=float(d), h=float(h), hi=hi, di=di,
                   ca=np.cos(alpha), sa=np.sin(alpha), a=a, b=b, sh=ON_PARALLELOGRAM * h,
                   home=np.array([0.0, -h / 2.0, float(z), 0.0]))
