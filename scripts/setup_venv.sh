@@ -26,9 +26,16 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   "$venv/bin/python" -c "import numpy, yaml, mcap, mcap_ros2, rclpy" # fail loudly if the install did not take
   echo "$want" > "$stamp"
 fi
+# Installed from a fresh copy of each package (its git-tracked files): an in-tree build would leave build/lib
+# behind, and its copy of a module deleted since would be installed again with every later build.
+stage=$(mktemp -d)
+trap 'rm -rf "$stage"' EXIT
 pkgs=()
 for p in parasync_core parasync_ros parasync_plant parasync_control parasync_traj parasync_record; do
-  [ -f "$root/src/$p/setup.py" ] && pkgs+=("$root/src/$p")
+  [ -f "$root/src/$p/setup.py" ] || continue
+  (cd "$root/src/$p" && tar -h --exclude=build --exclude='*.egg-info' --exclude=__pycache__ -cf - .) |
+    (mkdir -p "$stage/$p" && tar -C "$stage/$p" -xf -)
+  pkgs+=("$stage/$p")
 done
 if [ ${#pkgs[@]} -gt 0 ]; then
   echo "[setup] installing ${#pkgs[@]} ParaSync packages"

@@ -11,8 +11,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
-        ('share/' + package_name + '/config/laws', glob('config/laws/*.yaml')),
+        *[('share/' + package_name + '/' + d.rstrip('/'), glob(d + '*.yaml') + glob(d + '*.xml'))
+          for d in ['config/'] + sorted(glob('config/*/'))],
     ],
     install_requires=['setuptools'],
     zip_safe=True,
