@@ -23,7 +23,6 @@ caches each binding under a name that carries a hash of every source involved, s
 from __future__ import annotations
 
 import hashlib
-import inspect
 import math
 import types
 from collections.abc import Callable
@@ -178,15 +177,28 @@ def _closure(roots: list[types.FunctionType], impl: dict[str, types.FunctionType
 
 
 def source_hash(functions: list[types.FunctionType], salt: str = '') -> str:
-    """A digest of the source of ``functions`` (module, name and text) and ``salt``: the cache key of a binding."""
+    """A digest of ``functions`` — module, name, bytecode, constants, names, defaults, and the values of the plain
+    constants they read from their module — and ``salt``: the cache key of a binding (any edit that changes what
+    numba would compile changes it; hashing the bytecode, not the text, costs nothing at a node's start-up)."""
     h = hashlib.sha1(salt.encode())
     for fn in sorted(functions, key=lambda f: (f.__module__, f.__qualname__)):
-        h.update(f'{fn.__module__}.{fn.__qualname__}\n'.encode())
-        try:
-            h.update(inspect.getsource(fn).encode())
-        except (OSError, TypeError):            # no source file: the bytecode and constants instead
-            h.update(fn.__code__.co_code + repr(fn.__code__.co_consts).encode())
+        h.update(f'{fn.__module__}.{fn.__qualname__}{fn.__defaults__!r}\n'.encode())
+        _code_digest(fn.__code__, h)
+        for name in fn.__code__.co_names:
+            value = fn.__globals__.get(name)
+            if isinstance(value, (bool, int, float, str)):
+                h.update(f'{name}={value!r}\n'.encode())
     return h.hexdigest()[:16]
+
+
+def _code_digest(code: types.CodeType, h) -> None:
+    h.update(code.co_code)
+    h.update(repr((code.co_names, code.co_varnames, code.co_freevars, code.co_cellvars)).encode())
+    for c in code.co_consts:
+        if isinstance(c, types.CodeType):
+            _code_digest(c, h)
+        else:
+            h.update(repr(c).encode())
 
 
 def bind(entries: dict[str, Callable], impl: dict[str, Callable], tag: str, salt: str = '') -> dict[str, Callable]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import faulthandler
 import json
+import os
 import sys
 import time
 from collections.abc import Callable
@@ -325,4 +326,8 @@ def main(node_name: str, build: Callable[[], GraphNode | tuple[GraphNode, ...]],
             node.destroy_node()
         rclpy.try_shutdown()
         faulthandler.cancel_dump_traceback_later()
-    raise SystemExit(code)
+    # Every file is closed and every participant gone: skip the interpreter's finalization, which spends ≈ 0.5 s
+    # tearing numba's LLVM and Fast DDS's statics down after the run (per run of a job of many runs).
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)

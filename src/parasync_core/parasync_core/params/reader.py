@@ -14,6 +14,8 @@ a :class:`ConfigError` whose one-line message names the file, the node and the k
 """
 from __future__ import annotations
 
+import copy
+import functools
 import math
 import re
 from dataclasses import dataclass, field
@@ -127,11 +129,19 @@ def flatten(d: dict, prefix: str = '') -> dict[str, Any]:
 
 
 def read_yaml(path: str | Path) -> Any:
-    """One parameter file; ConfigError naming it when it cannot be read or parsed."""
+    """One parameter file; ConfigError naming it when it cannot be read or parsed. A node reads the run's files
+    several times while it starts (its own section, the whole run's check): the text is parsed once."""
     try:
-        text = Path(path).read_bytes().decode('utf-8')
+        data = Path(path).read_bytes()
     except OSError as exc:
         raise ConfigError(f'{path}: cannot read: {exc.strerror or exc}') from None
+    return copy.deepcopy(_parse(str(path), data))
+
+
+@functools.lru_cache(maxsize=64)
+def _parse(path: str, data: bytes) -> Any:
+    try:
+        text = data.decode('utf-8')
     except UnicodeDecodeError as exc:
         raise ConfigError(f'{path}: not UTF-8 text (byte {exc.start})') from None
     try:
