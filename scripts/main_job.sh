@@ -2,20 +2,32 @@
 # The main job: set up the venv (idempotent), run the default TAPMP experiment (000 Section 5.2: circle + sine,
 # 10 kHz lock-step) through the node graph once with APD–DC and once with SC–DC, and write one comparison report.
 #
-#   scripts/main_job.sh [CONFIG.yaml ...]     extra configs are appended to config/tapmp_sim.yaml
+#   scripts/main_job.sh [--jobs N] [CONFIG.yaml ...]   extra configs are appended to config/tapmp_sim.yaml;
+#                                                      N runs at a time (default: one per usable CPU)
 #
 # Leaves bags/<date-time>/{apd_dc,sc_dc}.mcap and bags/<date-time>/report/ (report.md, summary.json/csv, figures).
 set -euo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
+. "$root/scripts/jobs.sh"
+jobs=""
+if [ "${1:-}" = "--jobs" ]; then jobs=$2; shift 2; fi
 bash "$root/scripts/setup_venv.sh"
+jobs=${jobs:-$(jobs_default)}
 run="$root/bags/$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$run"
+extra=("$@")
+overlay=$(jobs_overlay "$run")
+[ -n "$overlay" ] && extra+=("$overlay")
+sep() { local IFS='|'; echo "$*"; }
+"$root/.venv/bin/python" -m parasync_record.check_runs \
+  "$(sep apd_dc "$root/config/tapmp_sim.yaml" "$root/config/laws/apd_dc.yaml" "${extra[@]}")" \
+  "$(sep sc_dc "$root/config/tapmp_sim.yaml" "$root/config/laws/sc_dc.yaml" "${extra[@]}")"
 for law in apd_dc sc_dc; do
-  echo "=== $law ==="
-  "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/$law.mcap" \
-    "$root/config/tapmp_sim.yaml" "$root/config/laws/$law.yaml" "$@"
+  job "$law" "$run/$law.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/$law.mcap" \
+    "$root/config/tapmp_sim.yaml" "$root/config/laws/$law.yaml" "${extra[@]}"
 done
+jobs_wait
 echo "=== report ==="
 "$root/.venv/bin/parasync-analyze" "$run/apd_dc.mcap" "$run/sc_dc.mcap" -o "$run/report"
 echo "main job done: bags and report in $run"

@@ -3,24 +3,39 @@
 # the node graph (40 s at 200 Hz each, the paper's runs), and write one report in the layout of Tables 3–8 and
 # Figures 7–14 with a health table (divergence, saturation, cabinet trips).
 #
-#   scripts/par4_job.sh [CONFIG.yaml ...]     extra configs are appended to every run (e.g. a shorter duration)
+#   scripts/par4_job.sh [--jobs N] [CONFIG.yaml ...]   extra configs are appended to every run (e.g. a shorter
+#                                                      duration); N runs at a time (default: one per usable CPU)
 #
-# Leaves bags/par4-<date-time>/{case1,case2,case3}_{pd,spd,spd_tde}.mcap and bags/par4-<date-time>/report/.
+# Leaves bags/par4-<date-time>/{case1,case2,case3}_{pd,spd,spd_tde}.mcap (+ .logs) and bags/par4-<date-time>/report/.
+# Every run's configuration is validated before the first starts.
 set -euo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
+. "$root/scripts/jobs.sh"
+jobs=""
+if [ "${1:-}" = "--jobs" ]; then jobs=$2; shift 2; fi
 bash "$root/scripts/setup_venv.sh"
+jobs=${jobs:-$(jobs_default)}
 run="$root/bags/par4-$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$run"
-bags=()
+extra=("$@")
+overlay=$(jobs_overlay "$run")
+[ -n "$overlay" ] && extra+=("$overlay")
+runs=() bags=()
+sep() { local IFS='|'; echo "$*"; }
 for case in case1 case2 case3; do
   for law in pd spd spd_tde; do
-    echo "=== $case $law ==="
-    "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/${case}_$law.mcap" \
-      "$root/config/par4_sim.yaml" "$root/config/par4/$case.yaml" "$root/config/laws/$law.yaml" "$@"
-    bags+=("$run/${case}_$law.mcap")
+    runs+=("$(sep "${case}_$law" "$root/config/par4_sim.yaml" "$root/config/par4/$case.yaml" \
+                  "$root/config/laws/$law.yaml" "${extra[@]}")")
   done
 done
+"$root/.venv/bin/python" -m parasync_record.check_runs "${runs[@]}"
+for r in "${runs[@]}"; do
+  IFS='|' read -r -a f <<< "$r"
+  job "${f[0]}" "$run/${f[0]}.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/${f[0]}.mcap" "${f[@]:1}"
+  bags+=("$run/${f[0]}.mcap")
+done
+jobs_wait
 echo "=== report ==="
 "$root/.venv/bin/parasync-analyze" "${bags[@]}" -o "$run/report"
 echo "par4 job done: bags and report in $run"

@@ -32,20 +32,22 @@ mkdir -p "$(dirname "$bag")"
 bag=$(realpath "$bag")
 rundir=$(dirname "$bag"); name=$(basename "$bag" .mcap)
 
-# 1. Validate every configuration before starting any node (the in-process loader is the same validator).
-"$venv/bin/parasync-sim" --check "${configs[@]}" || { echo "[run] configuration refused, nothing started" >&2; exit 2; }
-
-# 2. How to start the graph (graph.deployment, graph.cpu_affinity; README "Speed"): validated by the nodes' own
-#    reader, so a bad value stops here with the key named.
+# 1. Validate every configuration before starting any node, exactly as `parasync-sim --check` and the nodes do,
+#    and read how to start the graph (graph.deployment, graph.cpu_affinity; README "Speed").
 read -r deployment affinity servo_cpus other_cpus < <("$venv/bin/python" -c 'import os, sys
 from parasync_core.params.reader import ConfigError, load_param_files
+from parasync_record.recorder_params import check_run
 from parasync_ros.graph import GraphOptions
 try:
+    cfg = check_run(sys.argv[1:])
     g = GraphOptions.read(load_param_files(sys.argv[1:])["plant"])
-except ConfigError as exc:
-    sys.exit(f"[run] configuration refused, nothing started: {exc}")
+except (ConfigError, OSError) as exc:
+    sys.exit(f"[run] configuration error: {exc}")
+print(f"[run] {len(sys.argv) - 1} file(s) OK: {cfg.plant.platform.name}, law {cfg.controller.law.name}, "
+      f"{cfg.plant.ticks} ticks", file=sys.stderr)
 cpus = sorted(os.sched_getaffinity(0))
-print(g.deployment, g.cpu_affinity, cpus[0], ",".join(map(str, cpus[1:])) or "-")' "${configs[@]}") || exit 2
+print(g.deployment, g.cpu_affinity, cpus[0], ",".join(map(str, cpus[1:])) or "-")' "${configs[@]}")
+[ -n "${deployment:-}" ] || { echo "[run] configuration refused, nothing started" >&2; exit 2; }
 pin_servo=() pin_other=()
 if [ "$affinity" = split ] && [ "$other_cpus" != - ]; then   # the lock-step pair on one core, the rest elsewhere
   pin_servo=(taskset -c "$servo_cpus") pin_other=(taskset -c "$other_cpus")

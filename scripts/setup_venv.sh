@@ -26,8 +26,9 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   "$venv/bin/python" -c "import numpy, yaml, mcap, mcap_ros2, rclpy" # fail loudly if the install did not take
   echo "$want" > "$stamp"
 fi
-# Installed from a fresh copy of each package (its git-tracked files): an in-tree build would leave build/lib
-# behind, and its copy of a module deleted since would be installed again with every later build.
+# Installed from a fresh copy of each package (its sources, no build products): an in-tree build would leave
+# build/lib behind, and its copy of a module deleted since would be installed again with every later build.
+# Skipped when neither the copies nor the requirements changed since the last install (a stamp in the venv).
 stage=$(mktemp -d)
 trap 'rm -rf "$stage"' EXIT
 pkgs=()
@@ -37,15 +38,20 @@ for p in parasync_core parasync_ros parasync_plant parasync_control parasync_tra
     (mkdir -p "$stage/$p" && tar -C "$stage/$p" -xf -)
   pkgs+=("$stage/$p")
 done
-if [ ${#pkgs[@]} -gt 0 ]; then
+pstamp="$venv/.parasync-packages.sha"
+have=$( (echo "$want"; cd "$stage" && find . -type f -print0 | LC_ALL=C sort -z | xargs -0 sha256sum) |
+        sha256sum | cut -d' ' -f1)
+if [ ${#pkgs[@]} -gt 0 ] && [ "$(cat "$pstamp" 2>/dev/null)" != "$have" ]; then
+  rm -f "$pstamp"
   echo "[setup] installing ${#pkgs[@]} ParaSync packages"
   log=$(mktemp)
   if ! "$venv/bin/python" -m pip install -q --no-deps --force-reinstall --no-build-isolation "${pkgs[@]}" >"$log" 2>&1; then
     cat "$log"; rm -f "$log"; echo "[setup] installing the ParaSync packages failed" >&2; exit 1
   fi
   rm -f "$log"
+  # Compile the kernels of the default experiments now (numba caches them next to the installed modules, and the
+  # cache survives a reinstall), so that no node compiles during the graph's start-up.
+  "$venv/bin/python" -m parasync_core.precompile "$root/config/tapmp_sim.yaml:apd_dc,sc_dc" \
+    "$root/config/par4_sim.yaml:pd,spd,spd_tde"
+  echo "$have" > "$pstamp"
 fi
-# Compile the kernels of the default experiments now (once per fresh venv; numba caches them next to the installed
-# modules and the cache survives the reinstall above), so that no node compiles during the graph's start-up.
-"$venv/bin/python" -m parasync_core.precompile "$root/config/tapmp_sim.yaml:apd_dc,sc_dc" \
-  "$root/config/par4_sim.yaml:pd,spd,spd_tde"

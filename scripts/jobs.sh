@@ -1,0 +1,61 @@
+# Sourced by the job scripts: run experiments up to $jobs at a time and report each one's end.
+#
+#   . scripts/jobs.sh; jobs=2          (the job scripts take --jobs N; default: the CPUs this process may use)
+#   job NAME LOG CMD ...               start CMD (its output to LOG when several run at once)
+#   jobs_wait                          wait for all; non-zero when any failed (each failure is named)
+#
+# Lock-step runs give the same numbers bit for bit however many run at once (nothing in the loop reads a clock);
+# only their wall time changes. With more than one at a time nothing is pinned (the job scripts add an overlay
+# graph.cpu_affinity: none, recorded in each bag's run_info): pinning every lock-step process to the first CPU
+# would make them take turns on it.
+jobs_default() { "$root/.venv/bin/python" -c 'import os; print(len(os.sched_getaffinity(0)))'; }
+declare -A _job_names=()
+_jobs_failed=()
+
+_job_reap() { # wait for one job, record its end
+  local pid rc=0
+  wait -n -p pid || rc=$?
+  local name=${_job_names[$pid]}
+  unset "_job_names[$pid]"
+  if [ $rc -ne 0 ]; then _jobs_failed+=("$name (status $rc)"); echo "=== $name FAILED (status $rc) ===" >&2
+  elif [ "$jobs" -gt 1 ]; then echo "=== $name done ==="; fi
+}
+
+job() { # job NAME LOG CMD...
+  local name=$1 log=$2 rc=0; shift 2
+  if [ "$jobs" -le 1 ]; then    # in the foreground: Ctrl-C reaches it as in a terminal
+    echo "=== $name ==="
+    "$@" || rc=$?
+    [ $rc -eq 0 ] || { _jobs_failed+=("$name (status $rc)"); echo "=== $name FAILED (status $rc) ===" >&2; }
+    return 0
+  fi
+  while [ ${#_job_names[@]} -ge "$jobs" ]; do _job_reap; done
+  echo "=== $name started ==="
+  set -m                        # its own process group, SIGINT not ignored: the trap below forwards Ctrl-C
+  "$@" >"$log" 2>&1 &
+  set +m
+  _job_names[$!]=$name
+  trap '_jobs_interrupt' INT TERM
+}
+
+_jobs_interrupt() { # Ctrl-C: every running experiment stops its nodes and keeps its bag (run_experiment.sh)
+  echo "[job] interrupted: stopping ${#_job_names[@]} running experiment(s)" >&2
+  for pid in "${!_job_names[@]}"; do kill -INT "$pid" 2>/dev/null; done
+  while [ ${#_job_names[@]} -gt 0 ]; do _job_reap; done
+  exit 130
+}
+
+jobs_wait() {
+  while [ ${#_job_names[@]} -gt 0 ]; do _job_reap; done
+  if [ ${#_jobs_failed[@]} -gt 0 ]; then
+    printf '[job] failed: %s\n' "${_jobs_failed[@]}" >&2
+    return 1
+  fi
+}
+
+jobs_overlay() { # jobs_overlay DIR: the overlay a run gets when several run at once (echoes its path, or nothing)
+  [ "$jobs" -gt 1 ] || return 0
+  printf '/**:\n  ros__parameters:\n    graph: {cpu_affinity: none}   # %s runs at a time (scripts/jobs.sh)\n' \
+    "$jobs" > "$1/parallel.yaml"
+  echo "$1/parallel.yaml"
+}
