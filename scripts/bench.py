@@ -6,7 +6,8 @@
 2. graph      the default TAPMP experiment (SC–DC, 2.5 s = 25,000 ticks at 10 kHz, recorder on) through the node
               graph as configured (composed cabinet, pinned), then separate processes and unpinned: ticks/s,
               real-time factor, ratio to the baseline, CPU cores used, whether the bag holds every message
-3. core       in-process µs/tick and real-time factor (`parasync-bench`)
+3. core       in-process µs/tick and real-time factor of both platforms, reference numpy path and compiled
+              (`parasync-bench`), and a batch of 16 runs
 4. recorder   messages/s the recorder takes from an unpaced publisher, nothing dropped
 5. analysis   seconds to analyse a bag of ≈ 1,000,000 messages
 
@@ -115,12 +116,23 @@ def graph(ticks: int | None, tmp: Path, name: str, overrides: dict) -> dict:
             'cores': cpu / wall, 'complete': bool(published) and all(counts.get(t) == c for t, c in published.items())}
 
 
-def core(seconds: float) -> dict:
-    """Per law: reference numpy path, compiled engine (same numbers bit for bit) and a batch of 16."""
+CORE = {  # config, laws, simulated seconds of the numpy run, of each compiled run
+    'tapmp_sim.yaml': (('apd_dc', 'sc_dc'), 0.2, 2.5),
+    'par4_sim.yaml': (('pd', 'spd_tde'), 1.0, 40.0),
+}
+
+
+def core() -> dict:
+    """Per configuration and law: reference numpy path, compiled engine (same numbers bit for bit), batch of 16."""
     from parasync_core.bench import measure, measure_batch
-    paths = [str(ROOT / 'config' / 'tapmp_sim.yaml')]
-    return {law: {'numpy': measure(paths, law, seconds), 'numba': measure(paths, law, 2.5, engine='numba'),
-                  'batch': measure_batch(paths, law, 2.5)} for law in ('apd_dc', 'sc_dc')}
+    out = {}
+    for name, (laws, seconds, fast) in CORE.items():
+        paths = [str(ROOT / 'config' / name)]
+        for law in laws:
+            out[f'{name.split("_")[0]} {law}'] = {
+                'numpy': measure(paths, law, seconds), 'numba': measure(paths, law, fast, engine='numba'),
+                'batch': measure_batch(paths, law, fast)}
+    return out
 
 
 def recorder(count: int, tmp: Path) -> float:
@@ -185,12 +197,12 @@ def main() -> int:
                       f'{g["ticks"]} ticks, bag {"complete" if g["complete"] else "INCOMPLETE"}, '
                       f'{g["cores"]:.2f} cores over the {g["wall"]:.1f} s run incl. start-up)')
         if 'core' not in skip:
-            for law, r in core(0.2).items():
+            for run, r in core().items():
                 (us, rtf), (fus, frtf), (agg, threads) = r['numpy'], r['numba'], r['batch']
-                print(f'core      in-process {law:7s} numpy:             {us:8.1f} µs/tick ({rtf:.3f}× real time)')
-                print(f'core      in-process {law:7s} numba:             {fus:8.2f} µs/tick ({frtf:.1f}× real time, '
-                      f'{us / fus:.0f}× numpy, {1e6 / fus / base:.0f}× baseline rate)')
-                print(f'core      batch of 16 {law:7s} ({threads} threads):  {agg:8.1f} simulated s per wall s '
+                print(f'core      {run:13s} numpy:               {us:8.1f} µs/tick ({rtf:.3f}× real time)')
+                print(f'core      {run:13s} numba:               {fus:8.2f} µs/tick ({frtf:.1f}× real time, '
+                      f'{us / fus:.0f}× numpy)')
+                print(f'core      {run:13s} batch of 16 ({threads} threads): {agg:8.1f} simulated s per wall s '
                       f'({agg / frtf:.2f}× one compiled run)')
         if 'recorder' not in skip:
             rate, streams = recorder(50000, tmp)

@@ -73,3 +73,18 @@ def test_labels_and_the_eq_25_check_come_from_the_registry():
         'pd': 'PD', 'spd': 'SPD', 'spd_tde': 'SPD–TDE', 'apd_dc': 'APD–DC', 'sc_dc': 'SC–DC', 'sc_tde': 'SC–TDE'}
     assert [n for n, law in LAWS.items() if law.time_delay] == ['spd_tde', 'sc_tde']
     assert [n for n, law in LAWS.items() if law.needs_task] == ['apd_dc', 'sc_dc']
+
+
+def test_the_new_law_is_reported_with_its_label_from_its_bag(pd_tde, tmp_path):
+    from parasync_record.export import write_timeseries_bag
+    from parasync_record.report import write_report
+    cfg = load_run(pd_tde)
+    runs = []
+    for law, files in (('pd_tde', pd_tde), ('sc_dc', pd_tde + [str(CONFIG / 'laws' / 'sc_dc.yaml')])):
+        bag = tmp_path / f'{law}.mcap'
+        write_timeseries_bag(runner.run(load_run(files), 'numba'), bag, law, files)
+        runs.append(bag)
+    out = write_report(runs, tmp_path / 'report', figures=False)
+    text = (tmp_path / 'report' / 'report.md').read_text()
+    assert 'PD–TDE' in text and 'SC–DC' in text and cfg.controller.law.label == 'PD–TDE'
+    assert out['report']

@@ -242,6 +242,19 @@ def residuals(P, q, g, A, f) -> None:
 
 
 @kernel
+def newton_update(P, d, rho: float, tol: float) -> bool:
+    """P ← P − ρ d (the Newton step of :func:`forward` and :func:`forward_eq8`); True when every component of
+    the step is below ``tol`` [m, rad] (False for a NaN step)."""
+    small = True
+    for j in range(N_ARMS):
+        step = rho * -d[j]
+        P[j] = P[j] + step
+        if not abs(step) < tol:
+            small = False
+    return small
+
+
+@kernel
 def forward(q, g, P, A, f, max_iter: int, tol: float) -> bool:
     """P ← FK(q) by Newton on the constraints fᵢ(P) = |D_i(P) − A_i(qᵢ)|² − L2² (∂f/∂P = 2A), iterating from the
     pose ``P`` holds (the warm start: the previous tick's pose, or the geometry's ``home``); ``A`` (16) and
@@ -256,13 +269,7 @@ def forward(q, g, P, A, f, max_iter: int, tol: float) -> bool:
         for k in range(16):
             A[k] = 2.0 * A[k]
         solve(A, f, N_ARMS)
-        small = True
-        for j in range(N_ARMS):
-            step = -f[j]
-            P[j] = P[j] + step
-            if not abs(step) < tol:
-                small = False
-        if small:
+        if newton_update(P, f, 1.0, tol):
             return True
     for j in range(N_ARMS):
         P[j] = NAN
@@ -280,13 +287,7 @@ def forward_eq8(q, g, P, rho: float, A, b, qn, max_iter: int, tol: float) -> boo
         for i in range(N_ARMS):
             qn[i] = b[i] * (q[i] - qn[i])          # B (q − qₙ); J (q − qₙ) = −A⁻¹ B (q − qₙ)
         solve(A, qn, N_ARMS)
-        small = True
-        for j in range(N_ARMS):
-            step = rho * -qn[j]
-            P[j] = P[j] + step
-            if not abs(step) < tol:
-                small = False
-        if small:
+        if newton_update(P, qn, rho, tol):
             return True
     for j in range(N_ARMS):
         P[j] = NAN

@@ -1,0 +1,39 @@
+"""README is true to the code: its parameter tables are the declarations' (scripts/param_tables.py), and every
+script, file and test it names exists."""
+import importlib.util
+import re
+
+from conftest import ROOT
+
+
+def _param_tables():
+    spec = importlib.util.spec_from_file_location('param_tables', ROOT / 'scripts' / 'param_tables.py')
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_readme_parameter_tables_are_generated_from_the_declarations():
+    pt = _param_tables()
+    block = pt.readme_block((ROOT / 'README.md').read_text(encoding='utf-8'))
+    assert block, 'README has no parameter tables block'
+    assert block == pt.tables(), 'README parameter tables are stale: run scripts/param_tables.py --write'
+
+
+def test_every_repository_path_readme_names_exists():
+    text = (ROOT / 'README.md').read_text(encoding='utf-8')
+    named = set(re.findall(r'`((?:scripts|config|tests|src)/[\w./{},-]+?)`', text))
+    missing = []
+    for path in named:
+        for p in _expand(path.rstrip('/')):
+            if not (ROOT / p).exists():
+                missing.append(p)
+    assert not missing, f'README names paths that do not exist: {sorted(missing)}'
+
+
+def _expand(path: str) -> list[str]:
+    """'config/par4/case{1,2,3}.yaml' → the three paths."""
+    m = re.search(r'\{([^}]*)\}', path)
+    if not m:
+        return [path]
+    return [q for alt in m[1].split(',') for q in _expand(path[:m.start()] + alt + path[m.end():])]
