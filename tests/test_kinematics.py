@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from parasync_core import kernels
-from parasync_core.kernels import cos, kernel, sin
+from parasync_core.elementary import cos, sin
+from parasync_core.kernels import kernel
 from parasync_core.platforms.tapmp import PLATFORM
 from parasync_core.platforms.tapmp import kinematics as kin
 from parasync_core.platforms.tapmp.kinematics import jacobian

@@ -1,5 +1,6 @@
 """The same numbers on any CPU: the default experiment of every platform, both engines and the node graph, under
-each OpenBLAS kernel this CPU can run, all equal bit for bit.
+each OpenBLAS kernel this CPU can run and with the C library's CPU-specific functions masked, all equal bit for
+bit.
 
 OpenBLAS picks its kernels per CPU at start-up (``OPENBLAS_CORETYPE`` forces one). No run's numbers may depend on
 that choice: the per-tick path calls no BLAS, LAPACK or numpy ufunc (``parasync_core.kernels``). Each kernel is
@@ -7,7 +8,13 @@ forced in fresh processes (OpenBLAS reads the variable once); only kernels this 
 (Haswell needs AVX2 + FMA, Sandybridge AVX, SkylakeX AVX-512; Nehalem and Prescott run anywhere). A host that
 sets ``OPENBLAS_CORETYPE`` itself (some do, for OpenBLAS builds that misbehave on their processors) keeps it:
 the equality is then checked under its setting alone.
+
+glibc too picks its ``sin``, ``cos``, ``tanh``, ``atan``… per CPU (FMA variants where the CPU has FMA and AVX2);
+``GLIBC_TUNABLES=glibc.cpu.hwcaps=-…`` masks the features, as on a CPU without them. The per-tick path calls none
+of them (``parasync_core.elementary``), so masking must change nothing, while it does change ``math.sin``'s bits
+(checked first, so that the test proves something on this machine).
 """
+import platform as host
 import os
 import subprocess
 from pathlib import Path
@@ -44,17 +51,33 @@ def coretypes() -> list[str]:
     return [name for name, needs in CORETYPES.items() if needs <= flags]
 
 
-def env_with(coretype: str) -> dict:
+#: glibc's x86-64 function variants and the CPU flags that select them
+GLIBC_MASKS = {'AVX2': 'avx2', 'FMA': 'fma', 'FMA4': 'fma4', 'AVX': 'avx'}
+LIBM_PROBE = ('import math, hashlib, struct; xs = [0.001 * k + 0.0003 for k in range(-200000, 200000)]; '
+              'print(hashlib.sha1(struct.pack("400000d", *[math.sin(x) + math.tanh(x) for x in xs])).hexdigest())')
+
+
+def env_with(coretype: str, tunables: str = '') -> dict:
     env = os.environ.copy()
     env['OPENBLAS_CORETYPE'] = coretype
+    if tunables:
+        env['GLIBC_TUNABLES'] = tunables
     return env
 
 
-def saved_run(tmp_path: Path, platform: str, engine: str, coretype: str) -> Path:
-    out = tmp_path / f'{platform}_{engine}_{coretype}.npz'
+def glibc_mask() -> str:
+    """GLIBC_TUNABLES masking every glibc x86-64 function variant this CPU would select ('' if none applies)."""
+    if host.machine() not in ('x86_64', 'AMD64') or host.libc_ver()[0] != 'glibc' or os.environ.get('GLIBC_TUNABLES'):
+        return ''
+    have = [name for name, flag in GLIBC_MASKS.items() if flag in cpu_flags()]
+    return 'glibc.cpu.hwcaps=' + ','.join('-' + n for n in have) if have else ''
+
+
+def saved_run(tmp_path: Path, platform: str, engine: str, coretype: str, tunables: str = '') -> Path:
+    out = tmp_path / f'{platform}_{engine}_{coretype}{"_masked" if tunables else ""}.npz'
     done = subprocess.run([venv_bin('parasync-sim'), '--engine', engine, '--save', str(out),
-                           *map(str, EXPERIMENTS[platform])], env=env_with(coretype), capture_output=True,
-                          text=True, timeout=600)
+                           *map(str, EXPERIMENTS[platform])], env=env_with(coretype, tunables),
+                          capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
     return out
 
@@ -96,3 +119,18 @@ def test_the_graph_gives_the_same_series_under_every_openblas_kernel(tmp_path, r
     g = analysis.load_run(bag)
     for f in GRAPH_FIELDS:
         np.testing.assert_array_equal(getattr(g, f), reference[platform][f], err_msg=f'graph {coretype} {f}')
+
+
+@pytest.mark.parametrize('platform', list(EXPERIMENTS))
+def test_the_c_librarys_cpu_specific_functions_change_nothing(tmp_path, reference, platform):
+    mask = glibc_mask()
+    if not mask:
+        pytest.skip('no glibc x86-64 function variant to mask here (or the host sets GLIBC_TUNABLES itself)')
+    probe = [subprocess.run([venv_bin('python'), '-c', LIBM_PROBE], env=env_with(coretypes()[0], t),
+                            capture_output=True, text=True, check=True).stdout for t in ('', mask)]
+    if probe[0] == probe[1]:
+        pytest.skip(f'{mask} does not change the C library\'s sin/tanh on this machine: nothing to prove')
+    for engine in ('numpy', 'numba'):
+        got = arrays(saved_run(tmp_path, platform, engine, coretypes()[0], mask))
+        for f in FIELDS:
+            np.testing.assert_array_equal(got[f], reference[platform][f], err_msg=f'{engine} {mask} {f}')

@@ -8,11 +8,13 @@ and marked ``@kernel``. Two engines run the very same source:
 ``numba``  numba compiles them (``njit``, no fastmath, ``cache=True``).
 
 Both give the same numbers bit for bit on any CPU, by construction: no BLAS, LAPACK or ufunc call on the per-tick
-path, numba contracts no multiply-add without fastmath, and ``math.*`` resolves to the same libm in both
-(``../shared/notes/one-source-exactness.md``). The traps that are left are avoided by rule and by the helpers
-below: no ``**`` (CPython calls libm ``pow``, numba multiplies; write ``a * a``), no ``min``/``max`` on values
-that may be NaN (:func:`clip`), no math-domain exceptions (:func:`sqrt`, :func:`asin`, :func:`sin`, :func:`cos`
-give NaN where CPython's ``math`` would raise), no division by a value that may be zero (:func:`quotient`).
+path, numba contracts no multiply-add without fastmath, and no C-library function whose result depends on the
+CPU: ``sin``, ``cos``, ``tanh``, ``asin``, ``atan2`` are :mod:`parasync_core.elementary`'s, built from exactly
+rounded operations only (``../shared/notes/one-source-exactness.md``). The traps that are left are avoided by
+rule and by the helpers below: no ``**`` (CPython calls libm ``pow``, numba multiplies; write ``a * a``), no
+``math.sin`` and kin (the C library's, chosen per CPU), no ``min``/``max`` on values that may be NaN
+(:func:`clip`), no math-domain exceptions (:func:`sqrt` gives NaN where CPython's ``math`` would raise; so do the
+elementary functions), no division by a value that may be zero (:func:`quotient`).
 
 **Slots.** Generic code (the servo tick, RK4, the controller's step) calls what a platform or a law supplies
 through *slots*: stubs marked ``@slot`` (:mod:`parasync_core.sim.slots`) that document the signature. :func:`bind`
@@ -84,41 +86,6 @@ def sqrt(x: float) -> float:
     if x >= 0.0:
         return math.sqrt(x)
     return NAN
-
-
-@kernel
-def asin(x: float) -> float:
-    """arcsin x, NaN outside [−1, 1] or for NaN."""
-    if -1.0 <= x <= 1.0:
-        return math.asin(x)
-    return NAN
-
-
-@kernel
-def sin(x: float) -> float:
-    """sin x, NaN for ±inf or NaN."""
-    if math.isfinite(x):
-        return math.sin(x)
-    return NAN
-
-
-@kernel
-def cos(x: float) -> float:
-    """cos x, NaN for ±inf or NaN."""
-    if math.isfinite(x):
-        return math.cos(x)
-    return NAN
-
-
-@kernel
-def tanh(x: float) -> float:
-    """tanh x; ±1 for |x| ≥ 22 without calling libm (where tanh x rounds to ±1 in any correctly rounded libm, and
-    glibc's tanh returns ±1 itself): the smooth sign of Coulomb friction saturates on most ticks."""
-    if x >= 22.0:
-        return 1.0
-    if x <= -22.0:
-        return -1.0
-    return math.tanh(x)
 
 
 @kernel
@@ -203,8 +170,10 @@ def _code_digest(code: types.CodeType, h) -> None:
 
 def bind(entries: dict[str, Callable], impl: dict[str, Callable], tag: str, salt: str = '') -> dict[str, Callable]:
     """Copies of the ``entries`` (and of every kernel between them and a slot) in which each slot named in ``impl``
-    is the function given there. Kernels that reach no slot are shared, not copied. The copies' qualified names
-    carry ``tag`` and the source hash, so numba caches each binding apart and recompiles after any edit.
+    is the function given there. Other kernels are shared, not copied. The copies' qualified names carry ``tag``
+    and the source hash, so numba caches each binding apart and recompiles after any edit: numba keys its cache
+    by a function's file, name and the file's time stamp only, so an entry under its own name would keep
+    running the old code of a callee edited in another file.
 
     Returns {name: function} for the entries, plus ``'__all__'``: every kernel the binding runs (for the engine).
     """
@@ -217,7 +186,7 @@ def bind(entries: dict[str, Callable], impl: dict[str, Callable], tag: str, salt
     spaces: dict[int, dict] = {}          # one globals dict per original module namespace
     copies: dict[types.FunctionType, types.FunctionType] = {}
     for fn in seen:
-        if fn in reaches:
+        if fn in reaches or fn in entries.values():
             g = spaces.setdefault(id(fn.__globals__), dict(fn.__globals__))
             c = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__)
             c.__qualname__ = f'{fn.__qualname__}__{tag}_{digest}'

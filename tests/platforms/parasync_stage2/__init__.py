@@ -16,7 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from parasync_core.kernels import cos, kernel, sin
+from parasync_core.elementary import cos, sin
+from parasync_core.kernels import kernel
 from parasync_core.params.declare import JOINTS, Declarations, Param
 from parasync_core.platforms import Platform, Units
 from parasync_core.sim.actuation import friction

@@ -9,7 +9,8 @@ motor and r the gear ratio (effort and friction in N·m at the joint). The param
 """
 from __future__ import annotations
 
-from ..kernels import clip, kernel, tanh
+from ..elementary import tanh
+from ..kernels import clip, kernel
 
 
 @kernel

@@ -33,7 +33,8 @@ import math
 
 import numpy as np
 
-from ...kernels import cos, kernel, quotient
+from ...elementary import cos
+from ...kernels import kernel, quotient
 from ...sim.actuation import friction
 from ...sim.linalg import solve
 from ...structs import Struct

@@ -29,12 +29,12 @@ record in numba, its NamedTuple of views in CPython) or its value :class:`Geomet
 """
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 
-from ...kernels import NAN, cos, kernel, quotient, sin, sqrt
+from ...elementary import atan2, cos, sin
+from ...kernels import NAN, kernel, quotient, sqrt
 from ...sim.linalg import solve
 from ...structs import Struct
 
@@ -131,7 +131,7 @@ def efg(x: float, y: float, z: float, g, i: int) -> tuple[float, float, float]:
 def arm_angle(x: float, y: float, z: float, g, i: int) -> float:
     """qᵢ = IK of ball pair D_i = (x, y, z) [rad], eq. 3 in a form without its 0/0 (see :func:`inverse`)."""
     E, F, G = efg(x, y, z, g, i)
-    return 2.0 * math.atan2(G + F, sqrt(E * E + F * F - G * G) - E)
+    return 2.0 * atan2(G + F, sqrt(E * E + F * F - G * G) - E)
 
 
 @kernel

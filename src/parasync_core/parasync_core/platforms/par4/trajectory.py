@@ -13,7 +13,8 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from ...kernels import cos, kernel, sin
+from ...elementary import cos, sin
+from ...kernels import kernel
 
 
 class Circle(NamedTuple):

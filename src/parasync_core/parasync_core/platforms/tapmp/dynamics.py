@@ -16,7 +16,8 @@ Only C's third column is non-zero in both forms (the blocks' velocities depend o
 """
 from __future__ import annotations
 
-from ...kernels import cos, kernel, sin
+from ...elementary import cos, sin
+from ...kernels import kernel
 from ...structs import Struct
 from ...sim.actuation import friction
 from ...sim.linalg import solve_sym3

@@ -8,7 +8,8 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from ...kernels import asin, cos, kernel, quotient, sin
+from ...elementary import asin, cos, sin
+from ...kernels import kernel, quotient
 
 SQRT3 = math.sqrt(3.0)
 S3 = SQRT3 / 3.0       # the √3/3 of eq. 2 and 4
