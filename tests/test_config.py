@@ -45,6 +45,12 @@ def test_law_overlay_overrides_the_base_file():
     ('controller: {ros__parameters: {gains: {sc_dc: {gamma: 1}}}}', 'controller.gains.sc_dc.gamma: unknown parameter'),
     ('controller: {ros__parameters: {servo_period: 2.0e-4}}', 'differs from the plant'),
     ('tracker: {ros__parameters: {a: 1}}', "unknown node section 'tracker'"),
+    ('plant: {ros__parameters: {faults: {names: [a], a: {kind: efficiency, motors: [1], value: 1.5}}}}',
+     'plant.faults.a.value: expected an efficiency α in (0, 1] (1: no loss), got 1.5'),
+    ('plant: {ros__parameters: {faults: {names: [a], a: {kind: efficiency, motors: [1], value: 0.0}}}}',
+     'plant.faults.a.value: expected an efficiency α in (0, 1]'),
+    ('plant: {ros__parameters: {faults: {names: [a-b], a-b: {kind: load_step}}}}',
+     "plant.faults.names: expected a list of strings matching [A-Za-z][A-Za-z0-9_]*, got ['a-b']"),
     ('plant: {a: 1}', "expected exactly one key 'ros__parameters'"),
 ])
 def test_bad_parameters_are_refused_naming_file_node_and_key(tmp_path, overlay, message):

@@ -30,8 +30,8 @@ ARGS = {
     'cos': np.concatenate([spread(1e-12, 2e5, 3000), near_multiples(math.pi / 2, 2000, 500)]),
     'tanh': np.concatenate([spread(1e-12, 25.0, 3000), RNG.uniform(-1.0, 1.0, 500)]),
     'expm1': np.concatenate([spread(1e-18, 38.0, 3000), RNG.uniform(-1.5, 1.5, 500)]),
-    'asin': np.concatenate([RNG.uniform(-1.0, 1.0, 2500), (1.0 - np.abs(spread(1e-16, 0.05, 500))) * RNG.choice([-1.0, 1.0], 500),
-                            spread(1e-12, 0.5, 500)]),
+    'asin': np.concatenate([RNG.uniform(-1.0, 1.0, 2500), spread(1e-12, 0.5, 500),
+                            (1.0 - np.abs(spread(1e-16, 0.05, 500))) * RNG.choice([-1.0, 1.0], 500)]),
     'atan': np.concatenate([spread(1e-12, 1e25, 3000), RNG.uniform(-3.0, 3.0, 500)]),
 }
 #: fdlibm's bounds: below one ulp, except tanh (up to 2 ulp on [0.1, 0.26], as its comments say) and atan2

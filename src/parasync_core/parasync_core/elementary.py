@@ -17,8 +17,8 @@ fdlibm's: below one unit in the last place, up to 2 for ``tanh`` on [0.1, 0.26] 
 
 Where ``math`` would raise, these return NaN (the kernels' rule): ±inf or NaN to ``sin``/``cos``, |x| > 1 to
 ``asin``. ``sin``/``cos`` reduce the argument by fdlibm's three-part π/2 (exact to 151 bits), valid for
-|x| < 2²⁰·π/2 ≈ 1.6·10⁶ rad; beyond it they return NaN rather than a value of unknown accuracy (no angle or phase
-of a run comes near).
+|x| < 2²⁰·π/2 ≈ 1.6·10⁶ rad; beyond it they return NaN rather than a value of unknown accuracy (no angle or
+phase of a run comes near).
 """
 from __future__ import annotations
 

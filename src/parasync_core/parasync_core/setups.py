@@ -98,8 +98,8 @@ PLANT = Declarations.of([
     Param('faults.<name>.duration', 'double', math.inf, 's', 'how long it lasts', low=0.0, open_low=True,
           finite=False),
     Param('faults.<name>.motors', 'integer_array', (), '', 'joints it acts on, from 1 (leave it out: all)', low=1),
-    Param('faults.<name>.value', 'double', 0.0, '', 'noise_burst: std [q]; efficiency: α; load_step: effort; '
-          'command_delay: extra ticks', low=0.0),
+    Param('faults.<name>.value', 'double', 0.0, '', 'noise_burst: std [q]; efficiency: α in (0, 1]; '
+          'load_step: effort; command_delay: extra ticks', low=0.0),
 ])
 CONTROLLER = Declarations.of([
     ENGINE,
@@ -204,6 +204,8 @@ def faults_from(r: Reader, n: int) -> tuple[Fault, ...]:
         key = f'faults.{name}.'
         f = Fault(name, r(key + 'kind'), r(key + 'start'), r(key + 'duration'), r(key + 'motors'), r(key + 'value'))
         r.require(key + 'motors', all(m <= n for m in f.motors), f'joint numbers 1 … {n}', list(f.motors))
+        if f.kind == 'efficiency':
+            r.require(key + 'value', 0.0 < f.value <= 1.0, 'an efficiency α in (0, 1] (1: no loss)', f.value)
         if f.kind == 'command_delay':
             r.require(key + 'value', float(f.value).is_integer() and f.value <= MAX_DELAY,
                       f'whole ticks 0 … {MAX_DELAY}', f.value)

@@ -80,11 +80,15 @@ class Param:
                     'bool': 'booleans', 'string': 'strings'}[self.element]
             if self.choices:
                 what += ', each one of ' + ', '.join(map(str, self.choices))
+            if self.name_pattern:
+                what += f' matching {self.name_pattern}'
         else:
             what = {'double': 'a finite number' if self.finite else 'a number', 'integer': 'an integer',
                     'bool': 'true or false', 'string': 'a string'}[self.element]
             if self.choices:
                 what = 'one of ' + ', '.join(map(str, self.choices))
+            if self.name_pattern:
+                what += f' matching {self.name_pattern}'
         rng = self.range_text()
         what += f' {rng}' if rng else ''
         what += f' [{self.unit}]' if self.unit and self.unit != '1' else ''
