@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Run one ParaSync experiment through the ROS 2 node graph and record it to MCAP.
 #
-#   scripts/run_experiment.sh [--bag PATH.mcap] [--no-analysis] [--keep-going] CONFIG.yaml [CONFIG.yaml ...]
+#   scripts/run_experiment.sh [--bag PATH.mcap] [--overwrite] [--no-analysis] [--keep-going] CONFIG.yaml [...]
 #
 # Every node gets the same parameter files (later ones override earlier ones). Nodes are started with
 # `ros2 run <pkg> <exe> --ros-args --params-file …` where a ros2 CLI exists, else with the console scripts of
@@ -10,30 +10,36 @@
 # plant finishes, the others stop by themselves; if any node dies, the rest are stopped, the partial bag is
 # kept, and the script exits non-zero naming the node (--keep-going: the others run on, to rehearse how the
 # cabinet reacts — watchdog, braking — and the script still exits non-zero). Ctrl-C stops every node cleanly.
+# A run never overwrites: an existing bag (or its logs or report) is refused before anything starts, unless
+# --overwrite asks to remove them first; a bag path another run is writing is refused while that run lives.
 set -uo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv=${PARASYNC_VENV:-$root/.venv}
-. "$root/scripts/ros_env.sh"
+usage() { echo "usage: $0 [--bag PATH.mcap] [--overwrite] [--no-analysis] [--keep-going] CONFIG.yaml ..." >&2; exit 2; }
 
-bag="" analysis=1 keep_going=0 configs=()
+bag="" overwrite=0 analysis=1 keep_going=0 configs=()
 while [ $# -gt 0 ]; do
   case $1 in
-    --bag) bag=$2; shift 2 ;;
+    --bag) [ $# -ge 2 ] && [ -n "$2" ] || { echo "[run] --bag needs a path" >&2; usage; }; bag=$2; shift 2 ;;
+    --overwrite) overwrite=1; shift ;;
     --no-analysis) analysis=0; shift ;;
     --keep-going) keep_going=1; shift ;;
-    -h|--help) sed -n 2,10p "$0"; exit 0 ;;
-    *) configs+=("$(realpath "$1")"); shift ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
+    -*) echo "[run] unknown option $1" >&2; usage ;;
+    *) configs+=("$(realpath -m -- "$1")"); shift ;;
   esac
 done
-[ ${#configs[@]} -gt 0 ] || { echo "usage: $0 [--bag PATH.mcap] [--no-analysis] CONFIG.yaml ..." >&2; exit 2; }
+[ ${#configs[@]} -gt 0 ] || usage
 [ -n "$bag" ] || bag="$root/bags/$(date +%Y%m%d-%H%M%S)/run.mcap"
-mkdir -p "$(dirname "$bag")"
-bag=$(realpath "$bag")
+bag=$(realpath -m -- "$bag")
 rundir=$(dirname "$bag"); name=$(basename "$bag" .mcap)
+logs="$rundir/$name.logs" report="$rundir/$name.report" rec_params="$rundir/$name.recorder.yaml"
+lock="$rundir/.$name.lock"
+. "$root/scripts/ros_env.sh"
 
 # 1. Validate every configuration before starting any node, exactly as `parasync-sim --check` and the nodes do,
-#    and read how to start the graph (graph.deployment, graph.cpu_affinity; README "Speed").
+#    and read how to start the graph (graph.deployment, graph.cpu_affinity; README "Speed"); then the bag path.
 read -r deployment affinity servo_cpus other_cpus < <("$venv/bin/python" -c 'import os, sys
 from parasync_core.params.reader import ConfigError, load_param_files
 from parasync_record.recorder_params import check_run
@@ -48,13 +54,29 @@ print(f"[run] {len(sys.argv) - 1} file(s) OK: {cfg.plant.platform.name}, law {cf
 cpus = sorted(os.sched_getaffinity(0))
 print(g.deployment, g.cpu_affinity, cpus[0], ",".join(map(str, cpus[1:])) or "-")' "${configs[@]}")
 [ -n "${deployment:-}" ] || { echo "[run] configuration refused, nothing started" >&2; exit 2; }
+refuse() { echo "[run] $*; nothing started" >&2; exit 2; }
+mkdir -p -- "$rundir" 2>/dev/null && [ -w "$rundir" ] || refuse "cannot write the bag's directory $rundir"
+[ -d "$bag" ] && refuse "--bag $bag is a directory"
+if mkdir -- "$lock" 2>/dev/null; then
+  echo $$ > "$lock/pid"
+else
+  holder=$(cat "$lock/pid" 2>/dev/null)
+  if [ -n "$holder" ] && kill -0 "$holder" 2>/dev/null; then refuse "$bag is being written by another run (pid $holder)"; fi
+  echo $$ > "$lock/pid"                                  # the run that held it is gone: its lock is stale
+fi
+trap 'rm -rf -- "$lock"' EXIT
+for f in "$bag" "$logs" "$report" "$rec_params"; do
+  [ -e "$f" ] || continue
+  [ $overwrite -eq 1 ] || refuse "$f exists (a run never overwrites; --overwrite removes the old run's bag, logs and report)"
+  rm -rf -- "$f"
+done
 pin_servo=() pin_other=()
 if [ "$affinity" = split ] && [ "$other_cpus" != - ]; then   # the lock-step pair on one core, the rest elsewhere
   pin_servo=(taskset -c "$servo_cpus") pin_other=(taskset -c "$other_cpus")
 fi
 
 parasync_claim_domain || exit 1
-trap parasync_release_domain EXIT
+trap 'parasync_release_domain; rm -rf -- "$lock"' EXIT
 params=(); for c in "${configs[@]}"; do params+=(--params-file "$c"); done
 rec_params="$rundir/$name.recorder.yaml"
 printf 'recorder:\n  ros__parameters:\n    output: %s\n' "$bag" > "$rec_params"
@@ -70,7 +92,7 @@ start() { # start servo|other PKG EXE LOG [extra ros args...]
   pids[$exe]=$!
 }
 declare -A pids
-logs="$rundir/$name.logs"; rm -rf "$logs"; mkdir -p "$logs"   # a reused bag path must not show old logs
+mkdir -p "$logs"
 echo "[run] domain $ROS_DOMAIN_ID, $deployment deployment, CPUs ${pin_servo[*]:-any} | ${pin_other[*]:-any}, bag $bag"
 if [ "$deployment" = composed ]; then   # plant + controller + recorder in one process, one loop
   start other parasync_traj trajectory_node "$logs/trajectory.log"
@@ -118,5 +140,5 @@ if [ $status -ne 0 ]; then
   exit $status
 fi
 if [ $analysis -eq 1 ]; then
-  "$venv/bin/parasync-analyze" "$bag" -o "$rundir/$name.report" || exit $?
+  "$venv/bin/parasync-analyze" "$bag" -o "$report" || exit $?
 fi

@@ -60,7 +60,7 @@ class _Unbuffered:
     which mcap's Writer would wrap in a BufferedWriter)."""
 
     def __init__(self, path: Path):
-        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)   # never over an existing file
         self._pos = 0
 
     def write(self, data) -> int:
@@ -99,8 +99,8 @@ class _Topic:
 class BagWriter:
     """A rosbag2-style MCAP writer: one channel per topic, schemas shared per type.
 
-    ``output`` is a path (parent directories are created; written unbuffered) or a binary stream (e.g.
-    ``io.BytesIO``; not closed). ``compression``: 'auto' (zstd if available else none), 'none', 'lz4',
+    ``output`` is a path (parent directories are created; written unbuffered; an existing file is never
+    overwritten: :class:`FileExistsError`) or a binary stream (e.g. ``io.BytesIO``; not closed). ``compression``: 'auto' (zstd if available else none), 'none', 'lz4',
     'zstd' or a :class:`mcap.writer.CompressionType`.
     """
 

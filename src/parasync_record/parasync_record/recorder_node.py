@@ -165,7 +165,10 @@ class Recorder(Node):
         self.flush_every = r('flush_every')
         self._flushed_at = time.monotonic()
 
-        self.bag = BagWriter(self.output, chunk_size=chunk_size)
+        try:
+            self.bag = BagWriter(self.output, chunk_size=chunk_size)
+        except OSError as exc:       # an existing bag (never overwritten), an unusable directory
+            raise ConfigError(f'output: {self.output}: {exc.strerror or exc}') from exc
         try:
             self._setup()
         except BaseException:

@@ -6,7 +6,8 @@
 Statistics in the layout of the platform's paper (000: STD and MAE in µm; 001: RMSE in degrees). ``--bag`` writes
 the run as a bag with the node graph's topics, so that ``parasync-analyze`` evaluates in-process and graph runs
 the same way. ``--check`` validates every node's section, the recorder's and the ``graph.*`` keys included: what
-it accepts, the nodes accept.
+it accepts, the nodes accept. ``--save`` and ``--bag`` must name new files: they are checked before the
+simulation starts (exit 2 naming the path), and nothing is ever overwritten.
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from parasync_core.params.reader import ConfigError
 from parasync_core.sim import runner
 from parasync_core.timeseries import TimeSeries
 
+from . import outputs
 from .recorder_params import check_run
 
 
@@ -41,6 +43,11 @@ def summary_table(ts: TimeSeries, platform) -> str:
     return '\n'.join(rows)
 
 
+def npz_name(path: str) -> str:
+    """The file numpy's ``savez`` writes for ``path`` (it appends ``.npz`` where the name lacks it)."""
+    return path if path.endswith('.npz') else path + '.npz'
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='parasync-sim', description=__doc__.split('\n')[0])
     ap.add_argument('configs', nargs='+', help='ROS 2 parameter files, merged in order')
@@ -55,6 +62,12 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, OSError) as exc:
         print(f'parasync-sim: configuration error: {exc}', file=sys.stderr)
         return 2
+    try:                                        # every output checked before the simulation, not after it
+        save = outputs.new_file(npz_name(a.save), '--save') if a.save else None
+        bag = outputs.new_file(a.bag, '--bag') if a.bag else None
+    except outputs.OutputError as exc:
+        print(f'parasync-sim: {exc}', file=sys.stderr)
+        return 2
     law = cfg.controller.law.name
     if a.check:
         print(f'parasync-sim: {len(a.configs)} file(s) OK: {cfg.plant.platform.name}, law {law}, '
@@ -67,12 +80,12 @@ def main(argv: list[str] | None = None) -> int:
     print(f'{law}: {cfg.plant.ticks} ticks, {sim:.3f} s simulated in {wall:.2f} s ({sim / wall:.2f}× real time, '
           f'{a.engine})')
     print(summary_table(ts, cfg.plant.platform))
-    if a.save:
-        ts.save(a.save)
-    if a.bag:
+    if save:
+        ts.save(save)
+    if bag:
         from .export import write_timeseries_bag
-        write_timeseries_bag(ts, a.bag, law, cfg.sources)
-        print(f'bag: {a.bag}')
+        write_timeseries_bag(ts, bag, law, cfg.sources)
+        print(f'bag: {bag}')
     return 0
 
 

@@ -1,0 +1,40 @@
+"""Output paths of a run, checked before any work starts: a run never overwrites or deletes what it did not create.
+
+:func:`new_file` is called for every file a command will write (bag, ``--save``) before it simulates or starts a
+node; it writes nothing itself. The bag writer opens with ``O_EXCL`` as well, so two runs racing for one path
+cannot both write it.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+#: less free space than this where an output goes is refused up front [bytes]
+MIN_FREE = 16 * 1024 * 1024
+
+
+class OutputError(ValueError):
+    """An output path that cannot be used; the message names it and says why, in one line."""
+
+
+def new_file(path: str | os.PathLike, what: str) -> Path:
+    """``path`` made absolute, after checking that a new file can be written there: it does not exist yet, its
+    directory exists or can be created below a writable one, and that file system has :data:`MIN_FREE` bytes.
+    Raises :class:`OutputError` naming ``what`` and the path otherwise."""
+    p = Path(path).expanduser().absolute()
+    if p.is_dir():
+        raise OutputError(f'{what} {p}: is a directory (give a file name)')
+    if p.exists() or p.is_symlink():
+        raise OutputError(f'{what} {p}: exists (a run never overwrites one; remove it or choose another path)')
+    base = p.parent
+    while not base.exists():
+        base = base.parent
+    if not base.is_dir():
+        raise OutputError(f'{what} {p}: {base} is not a directory')
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise OutputError(f'{what} {p}: {base} is not writable')
+    free = shutil.disk_usage(base).free
+    if free < MIN_FREE:
+        raise OutputError(f'{what} {p}: only {free // 1024} KiB free on its file system')
+    return p
