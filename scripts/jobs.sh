@@ -2,7 +2,8 @@
 #
 #   . scripts/jobs.sh; jobs=2          (the job scripts take --jobs N; default: the CPUs this process may use)
 #   job NAME LOG CMD ...               start CMD (its output to LOG when several run at once)
-#   jobs_wait                          wait for all; non-zero when any failed (each failure is named)
+#   jobs_wait                          wait for all; non-zero when any failed (each failure is named;
+#                                      a run ending with status 4, cabinet stopped, is a result, not a failure)
 #
 # Lock-step runs give the same numbers bit for bit however many run at once (nothing in the loop reads a clock);
 # only their wall time changes. With more than one at a time nothing is pinned (the job scripts add an overlay
@@ -10,15 +11,23 @@
 # would make them take turns on it.
 jobs_default() { "$root/.venv/bin/python" -c 'import os; print(len(os.sched_getaffinity(0)))'; }
 declare -A _job_names=()
-_jobs_failed=()
+_jobs_failed=() _jobs_stopped=()
+
+_job_end() { # _job_end NAME STATUS: record how a run ended (4: complete, the cabinet stopped the amplifiers)
+  case $2 in
+    0) [ "$jobs" -gt 1 ] && echo "=== $1 done ===" ;;
+    4) _jobs_stopped+=("$1"); echo "=== $1 done: the cabinet disabled the amplifiers (see its report) ===" ;;
+    *) _jobs_failed+=("$1 (status $2)"); echo "=== $1 FAILED (status $2) ===" >&2 ;;
+  esac
+  return 0
+}
 
 _job_reap() { # wait for one job, record its end
   local pid rc=0
   wait -n -p pid || rc=$?
   local name=${_job_names[$pid]}
   unset "_job_names[$pid]"
-  if [ $rc -ne 0 ]; then _jobs_failed+=("$name (status $rc)"); echo "=== $name FAILED (status $rc) ===" >&2
-  elif [ "$jobs" -gt 1 ]; then echo "=== $name done ==="; fi
+  _job_end "$name" $rc
 }
 
 job() { # job NAME LOG CMD...
@@ -26,7 +35,7 @@ job() { # job NAME LOG CMD...
   if [ "$jobs" -le 1 ]; then    # in the foreground: Ctrl-C reaches it as in a terminal
     echo "=== $name ==="
     "$@" || rc=$?
-    [ $rc -eq 0 ] || { _jobs_failed+=("$name (status $rc)"); echo "=== $name FAILED (status $rc) ===" >&2; }
+    _job_end "$name" $rc
     return 0
   fi
   while [ ${#_job_names[@]} -ge "$jobs" ]; do _job_reap; done
@@ -45,8 +54,9 @@ _jobs_interrupt() { # Ctrl-C: every running experiment stops its nodes and keeps
   exit 130
 }
 
-jobs_wait() {
+jobs_wait() { # 0 when every run completed (those whose cabinet stopped the amplifiers are named: a result)
   while [ ${#_job_names[@]} -gt 0 ]; do _job_reap; done
+  [ ${#_jobs_stopped[@]} -eq 0 ] || echo "[job] the cabinet disabled the amplifiers in: ${_jobs_stopped[*]}"
   if [ ${#_jobs_failed[@]} -gt 0 ]; then
     printf '[job] failed: %s\n' "${_jobs_failed[@]}" >&2
     return 1

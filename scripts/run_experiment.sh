@@ -12,6 +12,9 @@
 # cabinet reacts — watchdog, braking — and the script still exits non-zero). Ctrl-C stops every node cleanly.
 # A run never overwrites: an existing bag (or its logs or report) is refused before anything starts, unless
 # --overwrite asks to remove them first; a bag path another run is writing is refused while that run lives.
+# Exit status: 0 completed with the amplifiers enabled throughout; 4 completed, but the cabinet disabled them
+# (a trip or an e-stop; the first is printed); 2 refused before anything started; 130 interrupted; any other:
+# the status of the node that died.
 set -uo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -25,7 +28,7 @@ while [ $# -gt 0 ]; do
     --overwrite) overwrite=1; shift ;;
     --no-analysis) analysis=0; shift ;;
     --keep-going) keep_going=1; shift ;;
-    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
     -*) echo "[run] unknown option $1" >&2; usage ;;
     *) configs+=("$(realpath -m -- "$1")"); shift ;;
   esac
@@ -139,6 +142,8 @@ if [ $status -ne 0 ]; then
   [ -n "$failed" ] && echo "[run] FAILED: $failed died (status $status); partial bag kept, logs in $logs" >&2
   exit $status
 fi
+"$venv/bin/python" -m parasync_record.outcome "$bag" || status=$?   # 4: the cabinet stopped the amplifiers
 if [ $analysis -eq 1 ]; then
   "$venv/bin/parasync-analyze" "$bag" -o "$report" || exit $?
 fi
+exit $status

@@ -6,6 +6,7 @@ import subprocess
 import numpy as np
 
 from parasync_core import topics
+from parasync_core.sim.cabinet import EXIT_CABINET_STOPPED
 from parasync_record import analysis, bag_reader
 
 import graph_runs as gr
@@ -55,7 +56,8 @@ def test_estop_and_reenable_through_the_plant_services(tmp_path, monkeypatch):
     finally:
         out, _ = p.communicate(timeout=120)
         op.close()
-    assert p.returncode == 0, out
+    assert p.returncode == EXIT_CABINET_STOPPED, out                    # completed, but e-stopped on the way
+    assert '[run] cabinet: amplifiers disabled at tick' in out and ': estop' in out
     glitch = [e for e in cabinet_events(bag) if e.get('fault') == 'glitch']
     assert [e['event'] for e in glitch] == ['fault_injected', 'fault_cleared']
     assert glitch[1]['tick'] - glitch[0]['tick'] == 50                 # duration 5 ms at 10 kHz

@@ -7,7 +7,8 @@ Statistics in the layout of the platform's paper (000: STD and MAE in µm; 001: 
 the run as a bag with the node graph's topics, so that ``parasync-analyze`` evaluates in-process and graph runs
 the same way. ``--check`` validates every node's section, the recorder's and the ``graph.*`` keys included: what
 it accepts, the nodes accept. ``--save`` and ``--bag`` must name new files: they are checked before the
-simulation starts (exit 2 naming the path), and nothing is ever overwritten.
+simulation starts (exit 2 naming the path), and nothing is ever overwritten. Exit status 4: the run completed but
+the cabinet disabled the amplifiers (its first stop is printed).
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ import numpy as np
 from parasync_core import metrics
 from parasync_core.params.reader import ConfigError
 from parasync_core.sim import runner
+from parasync_core.sim.cabinet import EXIT_CABINET_STOPPED, first_stop
 from parasync_core.timeseries import TimeSeries
 
 from . import outputs
@@ -86,6 +88,10 @@ def main(argv: list[str] | None = None) -> int:
         from .export import write_timeseries_bag
         write_timeseries_bag(ts, bag, law, cfg.sources)
         print(f'bag: {bag}')
+    stop = first_stop(ts.meta.get('events', []))
+    if stop:
+        print(f'parasync-sim: cabinet: {stop} (exit status {EXIT_CABINET_STOPPED})', file=sys.stderr)
+        return EXIT_CABINET_STOPPED
     return 0
 
 

@@ -38,6 +38,8 @@ EV_INJECTED, EV_CLEARED, EV_DISABLED, EV_WARNING, EV_MISSING, EV_RESUMED, EV_REJ
     EV_REFUSED = range(1, 11)
 REASONS = ('', 'fatal_following_error', 'soft_limit', 'encoder_dropout', 'watchdog', 'invalid_command', 'estop')
 R_FATAL, R_SOFT, R_DROPOUT, R_WATCHDOG, R_INVALID, R_ESTOP = range(1, 7)
+#: exit status of a run that completed but whose cabinet disabled the amplifiers on the way (README "Exit status")
+EXIT_CABINET_STOPPED = 4
 # counters of the state
 C_ENABLED, C_TRIP, C_MISSING, C_HAS_LAST, C_DELAYED, C_EVENTS, C_OVERFLOW = range(7)
 
@@ -571,3 +573,15 @@ def format_events(rows: np.ndarray, cab: Cabinet) -> list[dict]:
                 e['reason'] = 'encoder dropout active'
         out.append(e)
     return out
+
+
+def first_stop(events: list[dict]) -> str | None:
+    """One line on the first time the cabinet disabled the amplifiers (a trip or an e-stop), or None if they
+    stayed enabled throughout: what a run's exit status reports (``EXIT_CABINET_STOPPED``)."""
+    for e in events:
+        if e.get('event') == 'amplifiers_disabled':
+            motors = e.get('motors')
+            return (f"amplifiers disabled at tick {e['tick']} (t = {e['t']:.4f} s): {e.get('reason') or 'unknown'}"
+                    + (f", motor{'s' if len(motors) > 1 else ''} {', '.join(map(str, motors))}" if motors else ''))
+    return None
+
