@@ -367,3 +367,34 @@ def test_plot_envelope_keeps_every_sample_and_the_extremes():
     tt, yy = _envelope(t, y)
     assert len(tt) <= MAX_PLOT_POINTS and tt[-1] > 2.49
     assert yy.max() == y.max() and yy.min() == y.min()
+
+
+# --- how runs ended, and which runs are compared ------------------------------------------------------------------
+
+def test_how_a_run_ended_comes_from_the_recorders_metadata_and_the_truncation():
+    used = np.arange(120)
+    rec = {'parasync': {'node': 'recorder', 'completed': 'false', 'stop_reason': 'interrupted'}}
+    assert analysis.how_it_ended(rec, False, used, True) == 'stopped: interrupted'
+    rec['parasync']['completed'] = 'true'
+    assert analysis.how_it_ended(rec, False, used, True) == 'complete'
+    assert analysis.how_it_ended(rec, True, used, False) == 'truncated at tick 119'
+    assert analysis.how_it_ended({}, False, used, False) == 'no run_complete event'
+    assert analysis.timed([{'event': 'parameters_changed', 'tick': 30}], 1e-4) == [
+        {'event': 'parameters_changed', 'tick': 30, 't': 30 * 1e-4}]
+
+
+def test_runs_of_different_length_are_not_compared_unless_asked(tmp_path, capsys):
+    from parasync_core.sim.runner import run_files
+    bags = []
+    for name, seconds in (('long', 0.05), ('short', 0.03)):
+        overlay = tmp_path / f'{name}.yaml'
+        overlay.write_text(f'/**:\n  ros__parameters:\n    duration: {seconds}\n')
+        bags.append(str(tmp_path / f'{name}.mcap'))
+        write_timeseries_bag(run_files([str(CONFIG / 'tapmp_sim.yaml'), str(overlay)]), bags[-1], 'sc_dc')
+    assert analyze.main([*bags, '-o', str(tmp_path / 'r1'), '--no-figures']) == 2
+    err = capsys.readouterr().err
+    assert 'runs of different length, servo period or platform are not compared' in err
+    assert '500 ticks' in err and '300 ticks' in err and not (tmp_path / 'r1').exists()
+    assert analyze.main([*bags, '-o', str(tmp_path / 'r2'), '--no-figures', '--unequal']) == 0
+    runs = (tmp_path / 'r2' / 'report.md').read_text().split('## Runs')[1]
+    assert '| Ended |' in runs and runs.count('| complete |') == 2

@@ -48,6 +48,7 @@ def test_overwrite_replaces_the_old_run_bag_logs_and_report(tmp_path, short):
     done = gr.run(runs / 'run.mcap', [*BASE, short], '--overwrite', timeout=180)
     assert done.returncode == 0, done.stdout
     assert analysis.load_run(runs / 'run.mcap').t.size == 200
+    assert analysis.analyse(runs / 'run.mcap')['ended'] == 'complete'      # the recorder's own record
     assert not (runs / 'run.report' / 'stale.md').exists() and (runs / 'run.report' / 'report.md').exists()
     assert not (runs / '.run.lock').exists()
 

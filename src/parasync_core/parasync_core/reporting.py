@@ -209,12 +209,13 @@ def stats_table(runs: Sequence[Run], group: str, platform: Platform, stats: Sequ
 Item = tuple[Sequence[str], Any]   # (the row's key cells, e.g. (label,) or (case, controller); its payload)
 
 
-def runs_markdown(items: Sequence[Item], keys: Sequence[str], truncated: bool = True) -> list[str]:
-    """'## Runs': per run (payload: its analyse() dict) the bag, ticks, servo period, duration (, truncated)."""
-    head = [*keys, 'Bag', 'Ticks', 'Ts [s]', 'Duration [s]'] + (['Truncated'] if truncated else [])
-    rows = [[*k, s.get('path') or '—', s.get('ticks'), f"{s.get('servo_period'):g}", f"{s.get('duration'):g}"]
-            + (['yes' if s.get('truncated') else 'no'] if truncated else []) for k, s in items]
-    return ['## Runs', '', *md_table(head, rows, 'l' * len(keys) + 'lrrr' + ('l' if truncated else ''))]
+def runs_markdown(items: Sequence[Item], keys: Sequence[str]) -> list[str]:
+    """'## Runs': per run (payload: its analyse() dict) the bag, ticks, servo period, duration and how it ended
+    (complete, stopped and why, truncated at a tick)."""
+    head = [*keys, 'Bag', 'Ticks', 'Ts [s]', 'Duration [s]', 'Ended']
+    rows = [[*k, s.get('path') or '—', s.get('ticks'), f"{s.get('servo_period'):g}", f"{s.get('duration'):g}",
+             s.get('ended') or ('truncated' if s.get('truncated') else 'complete')] for k, s in items]
+    return ['## Runs', '', *md_table(head, rows, 'l' * len(keys) + 'lrrrl')]
 
 
 def health_markdown(items: Sequence[Item], keys: Sequence[str], platform: Platform) -> str:

@@ -467,6 +467,23 @@ def cabinet_events(events: list[dict]) -> list[dict]:
     return [e for e in events if e.get('event') not in PROTOCOL_EVENTS]
 
 
+def timed(events: list[dict], Ts: float) -> list[dict]:
+    """``events`` with ``t`` = tick · Ts [s] added where an event names its tick only (e.g. parameters_changed)."""
+    return [e if 't' in e or 'tick' not in e else {**e, 't': e['tick'] * Ts} for e in events]
+
+
+def how_it_ended(metadata: dict, truncated: bool, used: np.ndarray, announced_complete: bool) -> str:
+    """'complete', 'stopped: <the recorder's stop reason>' or 'truncated at tick k', from the bag's ``parasync``
+    metadata record (written when the recorder closes it) and its truncation; for bags without that record
+    (exported in-process runs, older bags) whether the plant announced run_complete."""
+    if truncated:
+        return f'truncated at tick {int(used[-1])}' if used.size else 'truncated before the first tick'
+    rec = metadata.get('parasync', {})
+    if 'completed' in rec and rec.get('node') == 'recorder':
+        return 'complete' if rec['completed'] == 'true' else f"stopped: {rec.get('stop_reason') or 'unknown'}"
+    return 'complete' if announced_complete else 'no run_complete event'
+
+
 def load_run(path: str | Path) -> TimeSeries:
     """Rebuild a run's per-tick arrays from a bag (graph-recorded or exported); see the module docstring.
 
@@ -569,6 +586,7 @@ def load_run(path: str | Path) -> TimeSeries:
                         'where the recorder stopped')
     if complete is None:
         warnings.append('no run_complete event: the run may not have finished')
+    ended = how_it_ended(getattr(info, 'metadata', None) or {}, truncated, used, complete is not None)
 
     # bags recorded before run_info had a 'rig' carried the rig's numbers at its top level
     meta = {'law': ctrl_info.get('law', 'unknown'), 'rig': run_info.get('rig', run_info), 'servo_period': Ts,
@@ -580,7 +598,8 @@ def load_run(path: str | Path) -> TimeSeries:
             'counts': counts, 'bag_counts': dict(getattr(info, 'counts', None) or {}),
             'has_task_reference': ref_t is not None, 'alignment': alignment, 'warnings': warnings,
             'path': str(path), 'source': 'bag', 'mode': run_info.get('mode', 'lockstep'),
-            'servo': (complete or {}).get('servo') or {}, 'cabinet_events': cabinet_events(events)}
+            'servo': (complete or {}).get('servo') or {}, 'ended': ended,
+            'cabinet_events': timed(cabinet_events(events), Ts)}
     return TimeSeries(used * Ts, q_meas, q_ref, qd_ref, qdd_ref, x_ref, xd_ref, xdd_ref, command, applied,
                       np.full(x_ref.shape, np.nan), meta=meta)
 
@@ -623,6 +642,7 @@ def analyse_timeseries(ts: TimeSeries, series: bool = False) -> dict:
     out.update({'platform': platform_of(ts), 'scenario': ts.meta.get('scenario', ''), 'health': health})
     out.update({'law': ts.meta.get('law', 'unknown'), 'ticks': int(len(ts.t)), 'duration': len(ts.t) * Ts,
                 'servo_period': Ts, 'path': ts.meta.get('path'), 'truncated': ts.meta.get('truncated', False),
+                'ended': ts.meta.get('ended', 'complete'),
                 'warnings': list(ts.meta.get('warnings', [])), 'alignment': ts.meta.get('alignment', {}),
                 'mode': ts.meta.get('mode', 'lockstep'), 'servo': ts.meta.get('servo', {}),
                 'cabinet_events': events})

@@ -1,7 +1,8 @@
 """``parasync-analyze BAG [BAG ...] [-o OUT_DIR]``: Tables 1–3 of several bags on stdout, plus a report directory.
 
 Exit status: 0 on success, 1 if a bag cannot be read or analysed (the message names the file), 2 for usage
-errors (argparse).
+errors (argparse) and for runs that cannot be compared (different platforms, servo periods or lengths, e.g. a
+killed run beside a complete one) unless ``--unequal`` is given.
 """
 from __future__ import annotations
 
@@ -35,7 +36,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('-o', '--out-dir', default='parasync_report', metavar='OUT_DIR',
                    help='where report.md, summary.json, summary.csv and the figures go (default: %(default)s)')
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+    p.add_argument('--unequal', action='store_true',
+                   help='compare runs of different platforms, servo periods or durations (refused otherwise)')
     return p
+
+
+def unequal_runs(runs: list[dict]) -> str:
+    """'' if the runs can be compared (one platform, one servo period, one duration), else what differs."""
+    kinds = {(r['platform'], r['servo_period'], r['ticks']) for r in runs}
+    if len(kinds) <= 1:
+        return ''
+    return '; '.join(f"{r.get('path')}: {r['platform']}, {r['ticks']} ticks of {r['servo_period']:g} s "
+                     f"({r.get('ended', 'complete')})" for r in runs)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,6 +79,11 @@ def main(argv: list[str] | None = None) -> int:
         for w in run['warnings']:
             print(f'  warning: {w}')
         runs.append(run)
+    differ = unequal_runs(runs) if not args.unequal else ''
+    if differ:
+        print(f'parasync-analyze: error: runs of different length, servo period or platform are not compared '
+              f'(--unequal compares them anyway): {differ}', file=sys.stderr)
+        return 2
     out = report.write_report(runs, args.out_dir, figures=not args.no_figures)
     print()
     print(out['markdown_tables'])

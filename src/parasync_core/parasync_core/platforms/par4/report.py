@@ -166,7 +166,7 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
           '4-1 (001 eq. 11). RMSE as 001 eq. 39 over the whole run. Tables 7–8 of 001 repeat Tables 5–6 (a copy '
           'error in the paper); they are quoted as printed.', '', md_tables, '## Health of the runs', '',
           reporting.health_note(platform, '°'), '', health_markdown(cases),
-          *reporting.runs_markdown(keyed(lambda r: r.summary), ('Case', 'Controller'), truncated=False)]
+          *reporting.runs_markdown(keyed(lambda r: r.summary), ('Case', 'Controller'))]
     md += reporting.servo_markdown(keyed(lambda r: r.summary.get('servo')), ('Case', 'Controller'),
                                    reporting.SERVO_COLUMNS[:-1])
     md += reporting.events_markdown([((case, label(r)), e) for case, r in ordered
