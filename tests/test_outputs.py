@@ -130,3 +130,12 @@ def test_new_file_names_what_is_wrong():
     with pytest.raises(outputs.OutputError, match='exists'):
         outputs.new_file(ROOT / 'README.md', '--save')
     assert outputs.new_file(ROOT / 'no' / 'such' / 'dir' / 'x.npz', '--save') == ROOT / 'no/such/dir/x.npz'
+
+
+def test_parasync_analyze_refuses_an_unusable_report_directory_before_reading(tmp_path):
+    (tmp_path / 'afile').write_text('x')
+    for out, message in ((tmp_path / 'afile', 'exists and is not a directory'),
+                         (tmp_path / 'afile' / 'report', f"{tmp_path / 'afile'} is not a directory")):
+        done = subprocess.run([venv_bin('parasync-analyze'), str(tmp_path / 'missing.mcap'), '-o', str(out)],
+                              capture_output=True, text=True, timeout=60)
+        assert done.returncode == 2 and message in done.stderr and 'missing.mcap' not in done.stderr

@@ -2,7 +2,8 @@
 
 Exit status: 0 on success, 1 if a bag cannot be read or analysed (the message names the file), 2 for usage
 errors (argparse) and for runs that cannot be compared (different platforms, servo periods or lengths, e.g. a
-killed run beside a complete one) unless ``--unequal`` is given.
+killed run beside a complete one) unless ``--unequal`` is given, and for an ``-o`` that cannot be a writable
+directory (checked before any bag is read).
 """
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import analysis, bag_reader, report
+from . import analysis, bag_reader, outputs, report
 
 
 def _reader_errors() -> tuple[type[BaseException], ...]:
@@ -52,6 +53,11 @@ def unequal_runs(runs: list[dict]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    try:
+        outputs.report_dir(args.out_dir, '-o')
+    except outputs.OutputError as exc:
+        print(f'parasync-analyze: error: {exc}', file=sys.stderr)
+        return 2
     errors = _reader_errors()
     runs = []
     for bag in args.bags:

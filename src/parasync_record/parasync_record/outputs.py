@@ -1,7 +1,7 @@
 """Output paths of a run, checked before any work starts: a run never overwrites or deletes what it did not create.
 
-:func:`new_file` is called for every file a command will write (bag, ``--save``) before it simulates or starts a
-node; it writes nothing itself. The bag writer opens with ``O_EXCL`` as well, so two runs racing for one path
+:func:`new_file` is called for every file a command will write (bag, ``--save``), :func:`report_dir` for a report
+directory (``-o``), before it simulates, analyses or starts a node; neither writes anything. The bag writer opens with ``O_EXCL`` as well, so two runs racing for one path
 cannot both write it.
 """
 from __future__ import annotations
@@ -27,7 +27,23 @@ def new_file(path: str | os.PathLike, what: str) -> Path:
         raise OutputError(f'{what} {p}: is a directory (give a file name)')
     if p.exists() or p.is_symlink():
         raise OutputError(f'{what} {p}: exists (a run never overwrites one; remove it or choose another path)')
-    base = p.parent
+    _writable_below(p.parent, p, what)
+    return p
+
+
+def report_dir(path: str | os.PathLike, what: str) -> Path:
+    """``path`` made absolute, after checking that a report directory can be written there: an existing
+    directory (its report files are replaced) or one that can be created below a writable directory."""
+    p = Path(path).expanduser().absolute()
+    if p.exists() and not p.is_dir():
+        raise OutputError(f'{what} {p}: exists and is not a directory')
+    _writable_below(p, p, what)
+    return p
+
+
+def _writable_below(directory: Path, p: Path, what: str) -> None:
+    """The nearest existing ancestor of ``directory`` (itself included) is a writable directory with room."""
+    base = directory
     while not base.exists():
         base = base.parent
     if not base.is_dir():
@@ -37,4 +53,3 @@ def new_file(path: str | os.PathLike, what: str) -> Path:
     free = shutil.disk_usage(base).free
     if free < MIN_FREE:
         raise OutputError(f'{what} {p}: only {free // 1024} KiB free on its file system')
-    return p
