@@ -113,7 +113,7 @@ interrupted=0
 trap 'interrupted=1; echo "[run] interrupted: stopping every node (the bag is kept)"; stop_all' INT TERM
 
 # 3. Supervise: show the plant's progress; the first node to die with an error stops the run.
-tail -n +1 -F "$logs/plant.log" 2>/dev/null | grep --line-buffered -E 'tick|complete|error' &
+tail --pid=$$ -n +1 -F "$logs/plant.log" 2>/dev/null | grep --line-buffered -E 'tick|complete|error' &
 tailer=$!
 status=0 failed=""
 while [ ${#pids[@]} -gt 0 ]; do

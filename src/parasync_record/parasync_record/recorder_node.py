@@ -46,6 +46,7 @@ from std_msgs.msg import String
 
 from parasync_core import topics as tp
 from parasync_core.params.reader import ConfigError, Reader
+from parasync_ros.lifetime import stop_with_parent
 from parasync_ros.params import flat_from_node, params_files, redeclare_described
 
 from .bag_writer import BagWriter
@@ -387,6 +388,7 @@ class Recorder(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Console script ``recorder_node``: ``recorder_node --ros-args -p output:=run.mcap``."""
+    stop_with_parent()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     recorder = None
     code = EXIT_ERROR

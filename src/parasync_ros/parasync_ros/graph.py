@@ -27,6 +27,7 @@ from parasync_core.params.reader import ConfigError, Flat, Reader
 from parasync_core.setups import SHARED, declarations, load_run
 
 from . import params
+from .lifetime import stop_with_parent
 from .qos import profile
 
 
@@ -300,6 +301,7 @@ def main(node_name: str, build: Callable[[], GraphNode | tuple[GraphNode, ...]],
     """Jazzy-style main (ros2/demos talker.py): init, run, clean shutdown; config errors exit 2. ``build`` makes
     the process's node (or nodes: the composed cabinet), ``run`` gets what it made."""
     params.preflight(sys.argv, node_name)
+    stop_with_parent()
     rclpy.init(args=sys.argv)
     built = None
     code = 0

@@ -1,0 +1,31 @@
+"""A node never outlives the process that started it.
+
+When a run script is killed outright (SIGKILL: it cannot stop its children), the nodes it started would run on,
+orphaned, holding their DDS domain and bag. :func:`stop_with_parent` asks the Linux kernel to send the node
+SIGINT when its parent dies (``prctl(PR_SET_PDEATHSIG)``), so it stops as after Ctrl-C: the loop ends, the
+recorder closes its bag. Elsewhere (or if the call is unavailable) it does nothing.
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import sys
+
+PR_SET_PDEATHSIG = 1
+
+
+def stop_with_parent(sig: int = signal.SIGINT) -> bool:
+    """Have ``sig`` delivered to this process when its parent dies; True if the kernel accepted it."""
+    if not sys.platform.startswith('linux'):
+        return False
+    parent = os.getppid()
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) != 0:
+            return False
+    except (OSError, AttributeError):
+        return False
+    if os.getppid() != parent:          # the parent died before the request took effect
+        os.kill(os.getpid(), sig)
+    return True
