@@ -15,11 +15,11 @@ parasync_claim_domain() {
       export ROS_DOMAIN_ID=$id PARASYNC_DOMAIN_LOCK=/tmp/parasync-domain-$id
       return
     fi
-    # a stale claim (its process is gone) is taken over
-    if ! kill -0 "$(cat "/tmp/parasync-domain-$id/pid" 2>/dev/null || echo 0)" 2>/dev/null; then
-      echo $$ > "/tmp/parasync-domain-$id/pid"
-      export ROS_DOMAIN_ID=$id PARASYNC_DOMAIN_LOCK=/tmp/parasync-domain-$id
-      return
+    # a stale claim (its process is gone) is removed by renaming it first: of two runs seeing it stale at once
+    # only one rename succeeds, and the mkdir above decides again who gets the domain
+    if ! kill -0 "$(cat "/tmp/parasync-domain-$id/pid" 2>/dev/null || echo 0)" 2>/dev/null &&
+       mv -T "/tmp/parasync-domain-$id" "/tmp/parasync-domain-$id.stale.$$" 2>/dev/null; then
+      rm -rf "/tmp/parasync-domain-$id.stale.$$"
     fi
   done
   echo "no free ROS_DOMAIN_ID found" >&2; return 1

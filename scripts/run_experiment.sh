@@ -60,13 +60,15 @@ print(g.deployment, g.cpu_affinity, cpus[0], ",".join(map(str, cpus[1:])) or "-"
 refuse() { echo "[run] $*; nothing started" >&2; exit 2; }
 mkdir -p -- "$rundir" 2>/dev/null && [ -w "$rundir" ] || refuse "cannot write the bag's directory $rundir"
 [ -d "$bag" ] && refuse "--bag $bag is a directory"
-if mkdir -- "$lock" 2>/dev/null; then
-  echo $$ > "$lock/pid"
-else
+if ! mkdir -- "$lock" 2>/dev/null; then
   holder=$(cat "$lock/pid" 2>/dev/null)
-  if [ -n "$holder" ] && kill -0 "$holder" 2>/dev/null; then refuse "$bag is being written by another run (pid $holder)"; fi
-  echo $$ > "$lock/pid"                                  # the run that held it is gone: its lock is stale
+  [ -n "$holder" ] || refuse "$bag is being claimed by another run (lock $lock)"
+  if kill -0 "$holder" 2>/dev/null; then refuse "$bag is being written by another run (pid $holder)"; fi
+  # the run that held it is gone: rename the stale lock away (atomic: one of two runs wins) and claim afresh
+  mv -T -- "$lock" "$lock.stale.$$" 2>/dev/null && rm -rf -- "$lock.stale.$$"
+  mkdir -- "$lock" 2>/dev/null || refuse "$bag is being claimed by another run"
 fi
+echo $$ > "$lock/pid"
 trap 'rm -rf -- "$lock"' EXIT
 for f in "$bag" "$logs" "$report" "$rec_params"; do
   [ -e "$f" ] || continue
@@ -96,6 +98,7 @@ start() { # start servo|other PKG EXE LOG [extra ros args...]
 }
 declare -A pids
 mkdir -p "$logs"
+export ROS_LOG_DIR="$logs/ros"           # rcl's own log files belong to the run too, not to ~/.ros/log
 echo "[run] domain $ROS_DOMAIN_ID, $deployment deployment, CPUs ${pin_servo[*]:-any} | ${pin_other[*]:-any}, bag $bag"
 if [ "$deployment" = composed ]; then   # plant + controller + recorder in one process, one loop
   start other parasync_traj trajectory_node "$logs/trajectory.log"

@@ -63,6 +63,18 @@ def test_a_bag_path_another_live_run_holds_is_refused(tmp_path, short):
     assert lock.exists() and not (tmp_path / 'run.mcap').exists()
 
 
+def test_the_lock_of_a_run_that_is_gone_is_taken_over_and_released(tmp_path, short):
+    dead = subprocess.Popen(['true'])
+    dead.wait()                                         # its pid names no process any more
+    lock = tmp_path / '.run.lock'
+    lock.mkdir()
+    (lock / 'pid').write_text(str(dead.pid))
+    done = gr.run(tmp_path / 'run.mcap', [*BASE, short], '--no-analysis', timeout=180)
+    assert done.returncode == 0, done.stdout
+    assert (tmp_path / 'run.mcap').exists() and not lock.exists()
+    assert list((tmp_path / 'run.logs' / 'ros').iterdir()), 'rcl logs belong to the run'
+
+
 @pytest.mark.parametrize('args,message', [
     (['--frobnicate', *BASE], '[run] unknown option --frobnicate'),
     (['--bag'], '[run] --bag needs a path'),
