@@ -144,7 +144,7 @@ def recorder(count: int, tmp: Path) -> float:
                             '-p', 'expect_nodes:=[fake]', '-p', 'timeout:=20.0'], env=e,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, '-m', 'parasync_record.fake_publisher', '--count', str(count)], env=e,
+    subprocess.run([sys.executable, str(ROOT / 'tests' / 'fake_publisher.py'), '--count', str(count)], env=e,
                    check=True, timeout=600, stdout=subprocess.DEVNULL)
     rec.wait(timeout=600)
     wall = time.perf_counter() - t0

@@ -1,6 +1,6 @@
 """The recorder node over real DDS: subprocesses on a private localhost-only domain.
 
-A fake graph node (parasync_record.fake_publisher) publishes JointState + Clock with stamps k · 1e-4 s and
+A fake graph node (tests/fake_publisher.py) publishes JointState + Clock with stamps k · 1e-4 s and
 then the stop-protocol event; the recorder must stop by itself, close cleanly on SIGINT / SIGTERM, and leave
 the complete chunks readable after SIGKILL.
 """
@@ -23,6 +23,7 @@ from parasync_core import topics as tp  # noqa: E402
 from parasync_record import bag_reader as br  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+FAKE = Path(__file__).with_name('fake_publisher.py')   # the test stand-in of a graph node
 TICK = 100_000  # ns, 1e-4 s
 N = 500
 _domain_offset = iter(range(50))
@@ -48,7 +49,7 @@ def start_recorder(env, output: Path, *params: str) -> subprocess.Popen:
 
 
 def start_publisher(env, count: int, rate: float = 0.0) -> subprocess.Popen:
-    args = [sys.executable, '-m', 'parasync_record.fake_publisher', '--count', str(count), '--rate', str(rate),
+    args = [sys.executable, str(FAKE), '--count', str(count), '--rate', str(rate),
             '--node', 'fake', '--wait', '15']
     return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 

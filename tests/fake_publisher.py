@@ -4,7 +4,7 @@ Waits until a recorder subscribes and announces (``recorder_matched``) that it m
 JointState position[i] = k + i), optionally paced at ``rate`` ticks/s (0: as fast as possible), then the
 stop-protocol event ``{"event": "published", "node": <node>, "counts": {…}}``, and waits for the acks.
 
-    python -m parasync_record.fake_publisher --count 500 --node fake
+    python tests/fake_publisher.py --count 500 --node fake
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from std_msgs.msg import String
 
 from parasync_core import topics as tp
 
-from .qos import to_rclpy
+from parasync_record.qos import to_rclpy
 
 
 def _wait(cond, timeout: float, node) -> bool:
