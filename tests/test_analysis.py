@@ -311,7 +311,8 @@ def _rewrite(src, dst, chunk_size: int, keep=lambda topic: True):
 @pytest.mark.parametrize('chunk_size', [4096, 1 << 20])
 def test_fast_chunk_walk_equals_bag_reader(bags, tmp_path, chunk_size):
     path = _rewrite(bags[1]['apd_dc'], tmp_path / 'b.mcap', chunk_size)
-    assert analysis._read_fast(path) == analysis._read(path, truncated=True)  # truncated → bag_reader path
+    topics = analysis.DATA_TOPICS
+    assert bag_reader.raw_by_topic(path, topics, False) == bag_reader.raw_by_topic(path, topics, True)
 
 
 def test_truncated_bag_is_analysed_up_to_its_last_chunk(bags, tmp_path):

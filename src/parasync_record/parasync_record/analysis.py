@@ -24,19 +24,12 @@ message at a time).
 """
 from __future__ import annotations
 
-import io
 import json
-import mmap
 import struct
-import warnings
-import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from mcap.data_stream import ReadDataStream
-from mcap.opcode import Opcode
-from mcap.records import Channel
 
 from parasync_core import metrics
 from parasync_core import topics as tp
@@ -46,7 +39,6 @@ from parasync_core.timeseries import TimeSeries
 
 from . import bag_reader
 
-MCAP_MAGIC = b'\x89MCAP0\r\n'
 DATA_TOPICS = (tp.JOINT_STATES, tp.JOINT_COMMANDS, tp.REFERENCE_JOINT, tp.REFERENCE_TASK, tp.EVENTS)
 
 
@@ -330,99 +322,6 @@ def _gather(values: np.ndarray, idx: np.ndarray, present: np.ndarray, width: int
     return out
 
 
-def _read_fast(path: Path) -> dict[str, list]:
-    """Raw message bytes per analysed topic of a complete bag, chunk by chunk.
-
-    The bag reader parses every record into an object (≈ 8 µs per message); for the 10⁶-message bags of long
-    runs this loop only slices the decompressed chunks (≈ 1 µs per record). Used only for complete files:
-    truncated ones, and anything unexpected here, go through :func:`bag_reader.read_messages`.
-    """
-    raw: dict[str, list] = {t: [] for t in DATA_TOPICS}
-    wanted: dict[int, list] = {}
-    unpack_q = struct.Struct('<Q').unpack_from
-    unpack_h = struct.Struct('<H').unpack_from
-
-    def channel(ch: Channel) -> None:
-        if ch.topic in raw:
-            wanted[ch.id] = raw[ch.topic]
-
-    def records(data: bytes) -> None:
-        """Message and Channel records of a chunk's (decompressed) record bytes."""
-        pos, end = 0, len(data)
-        while pos < end:
-            op = data[pos]
-            ln = unpack_q(data, pos + 1)[0]
-            body = pos + 9
-            if op == Opcode.MESSAGE:
-                out = wanted.get(unpack_h(data, body)[0])
-                if out is not None:
-                    out.append(data[body + 22:body + ln])
-            elif op == Opcode.CHANNEL:
-                channel(Channel.read(ReadDataStream(io.BytesIO(data[body:body + ln]))))
-            pos = body + ln
-        if pos != end:
-            raise ValueError('chunk records overrun the chunk')
-
-    with open(path, 'rb') as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as buf:
-        if buf[:8] != MCAP_MAGIC:
-            raise ValueError('not an MCAP file')
-        _walk(buf, records, channel, unpack_q)
-    return raw
-
-
-def _walk(buf, records, channel, unpack_q) -> None:
-    """The top-level records of an MCAP file up to its footer: chunks decompressed and handed to ``records``."""
-    pos, end = 8, len(buf)
-    while pos < end:
-        op = buf[pos]
-        ln = unpack_q(buf, pos + 1)[0]
-        body = pos + 9
-        if body + ln > end:
-            raise ValueError('record runs past the end of the file')
-        if op == Opcode.CHUNK:
-            usize, crc, clen = struct.unpack_from('<QII', buf, body + 16)
-            compression = buf[body + 32:body + 32 + clen].decode()
-            rlen = unpack_q(buf, body + 32 + clen)[0]
-            rstart = body + 40 + clen
-            data = buf[rstart:rstart + rlen]
-            if compression == 'zstd':
-                import zstandard
-                data = zstandard.decompress(data, usize)
-            elif compression == 'lz4':
-                import lz4.frame
-                data = lz4.frame.decompress(data)
-            elif compression != '':
-                raise ValueError(f'unsupported chunk compression {compression!r}')
-            if crc and zlib.crc32(data) != crc:
-                raise ValueError('chunk CRC mismatch')
-            records(data)
-        elif op == Opcode.MESSAGE:
-            records(buf[pos:body + ln])
-        elif op == Opcode.CHANNEL:
-            channel(Channel.read(ReadDataStream(io.BytesIO(buf[body:body + ln]))))
-        elif op == Opcode.FOOTER:
-            break
-        pos = body + ln
-    else:
-        raise ValueError('no footer')
-
-
-def _read(path: Path, truncated: bool) -> dict[str, list]:
-    """Raw message bytes per analysed topic (one pass over the bag)."""
-    if not truncated:
-        try:
-            return _read_fast(path)
-        except Exception:  # noqa: BLE001 - let the bag reader diagnose it
-            pass
-    raw: dict[str, list] = {t: [] for t in DATA_TOPICS}
-    with warnings.catch_warnings():  # a truncated bag is reported through meta['truncated'] instead
-        warnings.simplefilter('ignore', bag_reader.BagTruncatedWarning)
-        for topic, _msgtype, _log_ns, data in bag_reader.read_messages(path, topics=list(DATA_TOPICS),
-                                                                       decode=False):
-            raw[topic].append(data if isinstance(data, bytes) else bytes(data))
-    return raw
-
-
 def _events(raw: list[bytes]) -> list[dict]:
     events = []
     for b in raw:
@@ -494,7 +393,7 @@ def load_run(path: str | Path) -> TimeSeries:
     """
     path = Path(path)
     info = bag_reader.inspect(path)
-    raw = _read(path, bool(getattr(info, 'truncated', False)))
+    raw = bag_reader.raw_by_topic(path, DATA_TOPICS, bool(getattr(info, 'truncated', False)))
     events = _events(raw[tp.EVENTS])
     run_info = next((e for e in events if e.get('event') == 'run_info'), {})
     ctrl_info = next((e for e in events if e.get('event') == 'controller_info'), {})

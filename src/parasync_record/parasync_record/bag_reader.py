@@ -6,13 +6,19 @@ is the order the recorder received them.
 """
 from __future__ import annotations
 
+import io
+import mmap
+import struct
 import warnings
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, Iterable, Iterator, NamedTuple
 
 import yaml
+from mcap.data_stream import ReadDataStream
 from mcap.exceptions import EndOfFile, McapError
+from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
@@ -266,3 +272,103 @@ def topic_counts(path: str | Path) -> dict[str, int]:
 def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:
     """The bag's metadata records by name (e.g. ``rosbag2``, ``parasync``); {} for a truncated bag."""
     return inspect(path).metadata
+
+
+# --- raw bytes per topic, fast -------------------------------------------------------------------------------
+
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+
+
+def _raw_fast(path: Path, topics: Iterable[str]) -> dict[str, list]:
+    """Raw message bytes per analysed topic of a complete bag, chunk by chunk.
+
+    :func:`read_messages` parses every record into an object (≈ 8 µs per message); for the 10⁶-message bags of
+    long runs this loop only slices the decompressed chunks (≈ 1 µs per record). Used only for complete files:
+    truncated ones, and anything unexpected here, go through :func:`read_messages`.
+    """
+    raw: dict[str, list] = {t: [] for t in topics}
+    wanted: dict[int, list] = {}
+    unpack_q = struct.Struct('<Q').unpack_from
+    unpack_h = struct.Struct('<H').unpack_from
+
+    def channel(ch: Channel) -> None:
+        if ch.topic in raw:
+            wanted[ch.id] = raw[ch.topic]
+
+    def records(data: bytes) -> None:
+        """Message and Channel records of a chunk's (decompressed) record bytes."""
+        pos, end = 0, len(data)
+        while pos < end:
+            op = data[pos]
+            ln = unpack_q(data, pos + 1)[0]
+            body = pos + 9
+            if op == Opcode.MESSAGE:
+                out = wanted.get(unpack_h(data, body)[0])
+                if out is not None:
+                    out.append(data[body + 22:body + ln])
+            elif op == Opcode.CHANNEL:
+                channel(Channel.read(ReadDataStream(io.BytesIO(data[body:body + ln]))))
+            pos = body + ln
+        if pos != end:
+            raise ValueError('chunk records overrun the chunk')
+
+    with open(path, 'rb') as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as buf:
+        if buf[:8] != MCAP_MAGIC:
+            raise ValueError('not an MCAP file')
+        _walk(buf, records, channel, unpack_q)
+    return raw
+
+
+def _walk(buf, records, channel, unpack_q) -> None:
+    """The top-level records of an MCAP file up to its footer: chunks decompressed and handed to ``records``."""
+    pos, end = 8, len(buf)
+    while pos < end:
+        op = buf[pos]
+        ln = unpack_q(buf, pos + 1)[0]
+        body = pos + 9
+        if body + ln > end:
+            raise ValueError('record runs past the end of the file')
+        if op == Opcode.CHUNK:
+            usize, crc, clen = struct.unpack_from('<QII', buf, body + 16)
+            compression = buf[body + 32:body + 32 + clen].decode()
+            rlen = unpack_q(buf, body + 32 + clen)[0]
+            rstart = body + 40 + clen
+            data = buf[rstart:rstart + rlen]
+            if compression == 'zstd':
+                import zstandard
+                data = zstandard.decompress(data, usize)
+            elif compression == 'lz4':
+                import lz4.frame
+                data = lz4.frame.decompress(data)
+            elif compression != '':
+                raise ValueError(f'unsupported chunk compression {compression!r}')
+            if crc and zlib.crc32(data) != crc:
+                raise ValueError('chunk CRC mismatch')
+            records(data)
+        elif op == Opcode.MESSAGE:
+            records(buf[pos:body + ln])
+        elif op == Opcode.CHANNEL:
+            channel(Channel.read(ReadDataStream(io.BytesIO(buf[body:body + ln]))))
+        elif op == Opcode.FOOTER:
+            break
+        pos = body + ln
+    else:
+        raise ValueError('no footer')
+
+
+def raw_by_topic(path: str | Path, topics: Iterable[str], truncated: bool) -> dict[str, list]:
+    """The raw (CDR) message bytes of each of ``topics``, in log order, in one pass over the bag: the fast chunk
+    walk for a complete file, :func:`read_messages` (up to the last complete chunk, without a warning: the
+    caller knows ``truncated`` from :func:`inspect`) for a truncated one or anything the walk does not expect."""
+    topics = list(topics)
+    if not truncated:
+        try:
+            return _raw_fast(Path(path), topics)
+        except Exception:  # noqa: BLE001 - let read_messages diagnose it
+            pass
+    raw: dict[str, list] = {t: [] for t in topics}
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', BagTruncatedWarning)
+        for topic, _msgtype, _log_ns, data in read_messages(path, topics=topics, decode=False):
+            raw[topic].append(data if isinstance(data, bytes) else bytes(data))
+    return raw
