@@ -399,3 +399,9 @@ def test_runs_of_different_length_are_not_compared_unless_asked(tmp_path, capsys
     assert analyze.main([*bags, '-o', str(tmp_path / 'r2'), '--no-figures', '--unequal']) == 0
     runs = (tmp_path / 'r2' / 'report.md').read_text().split('## Runs')[1]
     assert '| Ended |' in runs and runs.count('| complete |') == 2
+
+
+def test_table_cells_never_show_a_negative_zero():
+    from parasync_core.reporting import fmt
+    assert fmt(-0.001) == '0.00' and fmt(-0.0) == '0.00' and fmt(-0.005001) == '-0.01' and fmt(-0.5) == '-0.50'
+    assert fmt(float('nan')) == '—' and fmt(-1e-9, '.3g') == '-1e-09'

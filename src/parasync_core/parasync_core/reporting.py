@@ -167,8 +167,12 @@ def width(runs: Sequence[Run], group: str) -> int:
 # -------------------------------------------------------------------------------------------------- markdown
 
 def fmt(v: float, spec: str = '.2f') -> str:
-    """A table cell: ``v`` formatted by ``spec``, '—' if it is not finite."""
-    return format(v, spec) if math.isfinite(v) else '—'
+    """A table cell: ``v`` formatted by ``spec``, '—' if it is not finite; a value that rounds to zero is '0…', not
+    '-0…' (a reduction of −0.001 % is no reduction either way)."""
+    if not math.isfinite(v):
+        return '—'
+    text = format(v, spec)
+    return text[1:] if text.startswith('-') and float(text) == 0.0 else text
 
 
 def md_table(head: Sequence[str], rows: Iterable[Sequence[Any]], align: str | None = None) -> list[str]:
@@ -341,7 +345,7 @@ def error_figure(runs: Sequence[Run], group: str, platform: Platform, path: Path
         return None
     ax = axes(platform, group, getattr(plotted[0].series, group).shape[1])
     panel = panel or ('axis' if group == 'task' else 'joint')
-    symbol = 'e_s' if group == 'synchronization' else 'e'
+    symbol = '$e_s$' if group == 'synchronization' else '$e$'          # matplotlib mathtext: a subscript s
     factors = np.array([a.factor for a in ax])
     return plot_panels(path, title, [(f'{panel} {a.name}', f'{symbol} {a.name} [{a.display}]') for a in ax],
                        [(r.label, r.series.t, getattr(r.series, group) * factors) for r in plotted], zero_line=True)

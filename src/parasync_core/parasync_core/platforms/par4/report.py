@@ -119,9 +119,9 @@ def case_figures(case: str, runs: list[Run], out: Path) -> list[Path]:
                                      [(label(r), *curve(r)) for r in runs], reference=reference, height=2.2,
                                      dpi=110)
 
-    made = [plot(JOINTS, 'e [deg]', 'Tracking error at each joint', n_track, 'tracking',
+    made = [plot(JOINTS, '$e$ [deg]', 'Tracking error at each joint', n_track, 'tracking',
                  lambda r: (r.series.t, np.degrees(r.series.tracking))),
-            plot(PAIRS, 'e_s [deg]', 'Synchronous errors among the joints', n_sync, 'synchronization',
+            plot(PAIRS, '$e_s$ [deg]', 'Synchronous errors among the joints', n_sync, 'synchronization',
                  lambda r: (r.series.t, np.degrees(r.series.synchronization)))]
     if case == 'case1':
         made.append(plot(JOINTS, 'q [deg]', 'Desired and response signals at the joints', 7, 'joint_angles',
