@@ -5,21 +5,21 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 unset ROS_STATIC_PEERS
 # Fast DDS writer defaults (a 50 ms heartbeat: see the file); a caller's own profile file wins
 export FASTRTPS_DEFAULT_PROFILES_FILE=${FASTRTPS_DEFAULT_PROFILES_FILE:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/config/fastdds.xml}
-parasync_claim_domain() {
-  local id
+parasync_claim_domain() {  # claims live in ${PARASYNC_DOMAIN_ROOT:-/tmp}/parasync-domain-<id> (tests/domains.py too)
+  local id root_lock=${PARASYNC_DOMAIN_ROOT:-/tmp}
   if [ -n "${PARASYNC_DOMAIN_ID:-}" ]; then export ROS_DOMAIN_ID=$PARASYNC_DOMAIN_ID; return; fi
   for _ in $(seq 200); do
     id=$(( 1 + RANDOM % 100 ))
-    if mkdir "/tmp/parasync-domain-$id" 2>/dev/null; then
-      echo $$ > "/tmp/parasync-domain-$id/pid"
-      export ROS_DOMAIN_ID=$id PARASYNC_DOMAIN_LOCK=/tmp/parasync-domain-$id
+    if mkdir "$root_lock/parasync-domain-$id" 2>/dev/null; then
+      echo $$ > "$root_lock/parasync-domain-$id/pid"
+      export ROS_DOMAIN_ID=$id PARASYNC_DOMAIN_LOCK=$root_lock/parasync-domain-$id
       return
     fi
     # a stale claim (its process is gone) is removed by renaming it first: of two runs seeing it stale at once
     # only one rename succeeds, and the mkdir above decides again who gets the domain
-    if ! kill -0 "$(cat "/tmp/parasync-domain-$id/pid" 2>/dev/null || echo 0)" 2>/dev/null &&
-       mv -T "/tmp/parasync-domain-$id" "/tmp/parasync-domain-$id.stale.$$" 2>/dev/null; then
-      rm -rf "/tmp/parasync-domain-$id.stale.$$"
+    if ! kill -0 "$(cat "$root_lock/parasync-domain-$id/pid" 2>/dev/null || echo 0)" 2>/dev/null &&
+       mv -T "$root_lock/parasync-domain-$id" "$root_lock/parasync-domain-$id.stale.$$" 2>/dev/null; then
+      rm -rf "$root_lock/parasync-domain-$id.stale.$$"
     fi
   done
   echo "no free ROS_DOMAIN_ID found" >&2; return 1

@@ -12,7 +12,10 @@ CONFIG = ROOT / 'config'
 
 # The network rule: DDS discovery never leaves localhost, and parallel runs do not share a domain.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 50))
+if 'ROS_DOMAIN_ID' not in os.environ:           # claimed like the scripts' domains (tests/domains.py)
+    sys.path.insert(0, str(Path(__file__).parent))
+    import domains
+    os.environ['ROS_DOMAIN_ID'] = str(domains.claim())
 # the Fast DDS writer defaults every script uses (scripts/ros_env.sh, config/fastdds.xml)
 os.environ.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(CONFIG / 'fastdds.xml'))
 

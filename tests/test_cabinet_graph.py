@@ -1,6 +1,5 @@
 """The cabinet's trips through the real node graph: watchdog after the controller dies, e-stop and re-enable."""
 import json
-import os
 import subprocess
 
 import numpy as np
@@ -9,6 +8,7 @@ from parasync_core import topics
 from parasync_core.sim.cabinet import EXIT_CABINET_STOPPED
 from parasync_record import analysis, bag_reader
 
+import domains
 import graph_runs as gr
 from test_runtime_params import Operator, call_trigger
 
@@ -41,7 +41,7 @@ def test_watchdog_disables_the_amplifiers_n_periods_after_the_controller_is_kill
 
 
 def test_estop_and_reenable_through_the_plant_services(tmp_path, monkeypatch):
-    domain = 150 + (os.getpid() + 7) % 40
+    domain = domains.claim()
     monkeypatch.setenv('PARASYNC_DOMAIN_ID', str(domain))
     bag = tmp_path / 'estop.mcap'
     faults = gr.CONFIG / 'tapmp_faults.yaml'

@@ -22,18 +22,19 @@ pytest.importorskip('rclpy')
 from parasync_core import topics as tp  # noqa: E402
 from parasync_record import bag_reader as br  # noqa: E402
 
+import domains  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 FAKE = Path(__file__).with_name('fake_publisher.py')   # the test stand-in of a graph node
 TICK = 100_000  # ns, 1e-4 s
 N = 500
-_domain_offset = iter(range(50))
 
 
 def ros_env() -> dict[str, str]:
-    """Localhost-only discovery on a domain of its own (150–199) per call; the work tree's packages first."""
+    """Localhost-only discovery on a domain of its own per call (tests/domains.py); the work tree's packages first."""
     env = dict(os.environ)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env['ROS_DOMAIN_ID'] = str((os.getpid() + next(_domain_offset)) % 50 + 150)
+    env['ROS_DOMAIN_ID'] = str(domains.claim())
     src = [str(ROOT / 'src' / p) for p in ('parasync_record', 'parasync_core')]
     env['PYTHONPATH'] = os.pathsep.join(src + [env.get('PYTHONPATH', '')]).rstrip(os.pathsep)
     env['PYTHONUNBUFFERED'] = '1'

@@ -1,6 +1,5 @@
 """Runtime gain changes go through the same validation, act from the next tick, and are recorded as events."""
 import json
-import os
 
 import numpy as np
 
@@ -8,6 +7,7 @@ from parasync_core import topics
 from parasync_core.sim import runner
 from parasync_record import analysis, bag_reader
 
+import domains
 import graph_runs as gr
 
 
@@ -82,7 +82,7 @@ def tune_mid_run(tmp_path, monkeypatch, domain: int, read_only: dict, *overlays)
 
 
 def test_gain_change_mid_run_is_validated_applied_and_recorded(tmp_path, monkeypatch):
-    bag, cfgs, k = tune_mid_run(tmp_path, monkeypatch, 150 + os.getpid() % 40, {'law': 'apd_dc'})
+    bag, cfgs, k = tune_mid_run(tmp_path, monkeypatch, domains.claim(), {'law': 'apd_dc'})
     g, r = analysis.load_run(bag), runner.run_files(cfgs)
     assert 0 < k < len(r.t)
     np.testing.assert_array_equal(g.command[:k], r.command[:k])      # identical up to the change …
@@ -98,7 +98,7 @@ def test_descriptors_carry_meaning_unit_range_and_read_only():
     from conftest import CONFIG
     flat = load_param_files([str(CONFIG / 'tapmp_sim.yaml')])['plant']
     ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=150 + os.getpid() % 40)
+    rclpy.init(context=ctx, domain_id=domains.claim())
     try:
         node = Node('plant', context=ctx, parameter_overrides=[
             rclpy.parameter.Parameter(k, value=v) for k, v in flat.values.items()],
