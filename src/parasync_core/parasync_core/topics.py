@@ -58,7 +58,8 @@ class Qos:
 DATA_QOS = Qos(depth=1000)
 #: Events are latched so that a late-joining recorder still gets the run's start-up events.
 EVENTS_QOS = Qos(depth=1000, durability='transient_local')
-#: /clock as rosgraph's default: reliable, volatile.
+#: /clock: published reliable and volatile (the recorder gets every sample); rclpy's
+#: TimeSource subscribes best-effort with depth 1, which a reliable publisher serves too (it only needs the latest).
 CLOCK_QOS = Qos(depth=1000)
 
 QOS: dict[str, Qos] = {t: DATA_QOS for t in TYPES} | {CLOCK: CLOCK_QOS, EVENTS: EVENTS_QOS}
