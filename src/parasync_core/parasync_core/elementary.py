@@ -129,6 +129,21 @@ def quadrant(fn: float) -> int:
 
 
 @kernel
+def reduced(x: float, shift: int) -> float:
+    """sin x (``shift`` 0) or cos x = sin(x + π/2) (``shift`` 1) for π/4 ≤ |x| < 2²⁰·π/2: the kernel of the
+    reduced argument that x's quadrant (plus the shift) selects."""
+    fn, y0, y1 = rem_pio2(x)
+    n = (quadrant(fn) + shift) & 3
+    if n == 0:
+        return sin_kernel(y0, y1)
+    if n == 1:
+        return cos_kernel(y0, y1)
+    if n == 2:
+        return -sin_kernel(y0, y1)
+    return -cos_kernel(y0, y1)
+
+
+@kernel
 def sin(x: float) -> float:
     """sin x; NaN for ±inf, NaN and |x| ≥ 2²⁰·π/2."""
     a = abs(x)
@@ -141,15 +156,7 @@ def sin(x: float) -> float:
         return x + z * x * (S1 + z * r)
     if not a < REDUCE_MAX:
         return NAN
-    fn, y0, y1 = rem_pio2(x)
-    n = quadrant(fn)
-    if n == 0:
-        return sin_kernel(y0, y1)
-    if n == 1:
-        return cos_kernel(y0, y1)
-    if n == 2:
-        return -sin_kernel(y0, y1)
-    return -cos_kernel(y0, y1)
+    return reduced(x, 0)
 
 
 @kernel
@@ -162,15 +169,7 @@ def cos(x: float) -> float:
         return cos_kernel(x, 0.0)
     if not a < REDUCE_MAX:
         return NAN
-    fn, y0, y1 = rem_pio2(x)
-    n = quadrant(fn)
-    if n == 0:
-        return cos_kernel(y0, y1)
-    if n == 1:
-        return -sin_kernel(y0, y1)
-    if n == 2:
-        return -cos_kernel(y0, y1)
-    return sin_kernel(y0, y1)
+    return reduced(x, 1)
 
 
 # --- tanh through expm1 --------------------------------------------------------------------------------------
