@@ -4,7 +4,7 @@ handshake (``scripts/setup_venv.sh`` calls it for the scripts' experiments)::
     python -m parasync_core.precompile CONFIG.yaml:LAW[,LAW…] […]      e.g. config/<platform>_sim.yaml:pd,sc_dc
 
 For each configuration (with ``config/laws/<LAW>.yaml`` beside it) the plant node's and the controller node's
-kernels are built with the numba engine and run once; numba caches the machine code next to the installed modules, and later
+kernels are built with the numba engine and run once (the analysis' task-error kernel too); numba caches the machine code next to the installed modules, and later
 processes load it in well under a second. Jobs run in parallel processes, one per usable CPU.
 """
 from __future__ import annotations
@@ -33,6 +33,10 @@ def compile_job(base: str, laws: list[str]) -> tuple[str, float]:
     rig.plant.measure()
     rig.cabinet.estop(1)
     rig.cabinet.enable(2)
+    p = cfg.plant.platform
+    if p.task_errors is not None:              # the analysis' forward kinematics
+        q = np.zeros((1, cfg.plant.n_joints))
+        p.task_errors(np.zeros((1, p.task_dims)), q, p.run_info(cfg.plant.params.body))
     return f'{Path(base).name} ({", ".join(laws)})', time.perf_counter() - t0
 
 

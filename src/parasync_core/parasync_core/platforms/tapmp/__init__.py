@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ... import kernels
 from ..base import Platform, Units
 from . import dynamics, kinematics, params, report, trajectory
 
@@ -17,9 +18,12 @@ def run_info(body) -> dict:
 
 
 def task_errors(x_ref: np.ndarray, q_meas: np.ndarray, info: dict) -> np.ndarray:
-    """x_d − FK(q) per tick [m, m, rad] (the pose the encoders imply; NaN where they admit none)."""
-    L1 = info['L1']
-    x = np.array([kinematics.forward(q1, q2, q3, L1) for q1, q2, q3 in np.asarray(q_meas).tolist()]).reshape(-1, 3)
+    """x_d − FK(q) per tick [m, m, rad] (the pose the encoders imply; NaN where they admit none). FK runs compiled
+    (:func:`kinematics.forward_all`; the same numbers as in CPython, :mod:`parasync_core.kernels`): ≈ 1 µs a
+    tick instead of ≈ 14 µs, most of a sweep run's time otherwise."""
+    q = np.ascontiguousarray(q_meas, dtype=float).reshape(-1, 3)
+    x = np.empty_like(q)
+    kernels.build('numba', {'forward_all': kinematics.forward_all}, {}, 'tapmp_fk')['forward_all'](q, info['L1'], x)
     return np.asarray(x_ref) - x
 
 

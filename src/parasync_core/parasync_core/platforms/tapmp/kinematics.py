@@ -45,6 +45,13 @@ def forward(q1: float, q2: float, q3: float, L1: float) -> tuple[float, float, f
 
 
 @kernel
+def forward_all(q, L1: float, x) -> None:
+    """x[k] ← FK(q[k]) (:func:`forward`) for every row of the (N, 3) arrays ``q`` [m] and ``x`` [m, m, rad]."""
+    for k in range(q.shape[0]):
+        x[k, 0], x[k, 1], x[k, 2] = forward(q[k, 0], q[k, 1], q[k, 2], L1)
+
+
+@kernel
 def jacobian(c: float, s: float, L1: float, J) -> None:
     """J ← J(x) of eq. 3–4 (q̇ = J ẋ), row-major, at cos B = ``c``, sin B = ``s``:
 
