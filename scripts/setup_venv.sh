@@ -32,7 +32,7 @@ fi
 stage=$(mktemp -d)
 trap 'rm -rf "$stage"' EXIT
 pkgs=()
-for p in parasync_core parasync_ros parasync_plant parasync_control parasync_traj parasync_record; do
+for p in parasync_core parasync_ros parasync_plant parasync_control parasync_traj parasync_record parasync_tune; do
   [ -f "$root/src/$p/setup.py" ] || continue
   (cd "$root/src/$p" && tar -h --exclude=build --exclude='*.egg-info' --exclude=__pycache__ -cf - .) |
     (mkdir -p "$stage/$p" && tar -C "$stage/$p" -xf -)

@@ -20,6 +20,7 @@ ALLOWED = {
     'parasync_control': {'parasync_core', 'parasync_ros'},
     'parasync_traj': {'parasync_core', 'parasync_ros'},
     'parasync_plant': {'parasync_core', 'parasync_ros', 'parasync_control', 'parasync_record'},
+    'parasync_tune': {'parasync_core', 'parasync_record'},
 }
 
 

@@ -17,7 +17,7 @@ from .control.compensation import tde_condition
 from .control.laws import LAWS, Law
 from .kernels import ENGINES
 from .params.declare import JOINTS, Declarations, Param
-from .params.reader import ConfigError, Flat, Reader, load_param_files
+from .params.reader import ConfigError, Flat, Overlay, Reader, load_param_files
 from .platforms.base import Platform
 from .sim.cabinet import FAULT_KINDS, Fault, SafetyParams
 from .sim.plant import plant_params
@@ -340,7 +340,7 @@ class RunConfig:
     sources: tuple[str, ...]
 
 
-def load_run(paths: list[str | Path]) -> RunConfig:
+def load_run(paths: list[str | Path | Overlay]) -> RunConfig:
     flats = load_param_files(paths)
     plant = plant_from(flats['plant'])
     ctrl = controller_from(flats['controller'])

@@ -178,6 +178,22 @@ def rcl_slot(value: Any) -> int:
     return 4 + kind(value[0]) if isinstance(value, list) else kind(value)
 
 
+@dataclass(frozen=True)
+class Overlay:
+    """A parameter file held in memory (a sweep's or a tuner's candidate): ``doc`` has the layout of a file,
+    ``name`` stands for its path in messages. :func:`load_param_files` takes it wherever it takes a path, and
+    :meth:`yaml` is the file that gives a node graph the same parameters."""
+
+    name: str
+    doc: dict
+
+    def __str__(self) -> str:
+        return self.name
+
+    def yaml(self) -> str:
+        return yaml.safe_dump(self.doc, sort_keys=False, default_flow_style=None, width=120)
+
+
 @dataclass
 class _Given:
     value: Any
@@ -186,11 +202,11 @@ class _Given:
     section: str
 
 
-def _sections(paths: list[str | Path]) -> dict[str, dict[str, dict[int, _Given]]]:
+def _sections(paths: list[str | Path | Overlay]) -> dict[str, dict[str, dict[int, _Given]]]:
     """section → key → rcl slot → what was given, the sections in the order they first appear (as rcl keeps them)."""
     sections: dict[str, dict[str, dict[int, _Given]]] = {}
     for i, path in enumerate(paths):
-        doc = read_yaml(path) or {}
+        doc = (copy.deepcopy(path.doc) if isinstance(path, Overlay) else read_yaml(path)) or {}
         if not isinstance(doc, dict):
             raise ConfigError(f'{path}: expected a mapping of node names, got {type(doc).__name__}')
         for j, (node, section) in enumerate(doc.items()):
@@ -209,7 +225,7 @@ def _sections(paths: list[str | Path]) -> dict[str, dict[str, dict[int, _Given]]
     return sections
 
 
-def load_param_files(paths: list[str | Path]) -> dict[str, Flat]:
+def load_param_files(paths: list[str | Path | Overlay]) -> dict[str, Flat]:
     """Merge parameter files into one :class:`Flat` per node exactly as rclpy does for ``--params-file a
     --params-file b``: a node takes the ``/**`` section and its own, in the order the two first appear in the
     files (the later one overrides), and a key takes the value of the first set :func:`rcl_slot`. Where that makes

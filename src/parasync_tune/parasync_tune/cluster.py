@@ -1,0 +1,39 @@
+"""Where the runs go: a Dask ``distributed.Client``.
+
+By default a :class:`distributed.LocalCluster` sized to this machine — one single-threaded worker process per CPU
+this process may use (the compiled loop is single-threaded, so a worker per core keeps every core busy without
+oversubscribing it). ``scheduler='tcp://host:8786'`` joins any running cluster instead::
+
+    dask scheduler                                    # on one host
+    dask worker tcp://host:8786 --nthreads 1 --nworkers auto   # on every host (ParaSync installed in its env)
+    parasync-sweep SWEEP.yaml -o OUT --scheduler tcp://host:8786
+
+The base parameter files travel with the work (held in memory), so workers need ParaSync, not the files.
+"""
+from __future__ import annotations
+
+import contextlib
+import logging
+from typing import Iterator
+
+from parasync_core.sim.batch import default_workers
+
+
+@contextlib.contextmanager
+def client(scheduler: str | None = None, workers: int | None = None) -> Iterator:
+    """A connected ``distributed.Client`` for the ``with`` block (a LocalCluster of ``workers`` processes,
+    default one per usable CPU, closed afterwards; or the cluster at ``scheduler``)."""
+    from distributed import Client, LocalCluster
+    if scheduler:
+        with Client(scheduler) as c:
+            yield c
+        return
+    n = workers or default_workers()
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=logging.ERROR) as cluster, Client(cluster) as c:
+        yield c
+
+
+def worker_count(c) -> int:
+    """Threads the cluster offers (what batches are sized for)."""
+    return max(1, sum(w.get('nthreads', 1) for w in c.scheduler_info().get('workers', {}).values()))

@@ -1,0 +1,49 @@
+"""A run's numbers for a results table: error statistics, effort, ripple and how the cabinet ended, flat columns.
+
+Columns (SI units, joints and task axes numbered from 1 as in the reports):
+
+- ``<group>.<stat>.<i>``: ``group`` ∈ tracking, synchronization, task (where the platform reports task errors;
+  from the encoder readings, :mod:`parasync_core.metrics`), ``stat`` ∈ mae, rmse, std;
+- ``effort.rms.<i>``, ``effort.peak.<i>``: RMS and largest |effort| the amplifiers applied (N or N·m);
+- ``ripple.rms.<i>``: RMS of the tick-to-tick change of the applied effort, √mean((f_k − f_(k−1))²): what the
+  encoder quantization and noise become in the amplifier (the cost of stiff gains);
+- ``stopped`` (the cabinet disabled the amplifiers), ``first_stop`` (its one-line reason, '' if none),
+  ``diverged`` (:func:`parasync_core.metrics.health`), ``events`` (cabinet events).
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from parasync_core import metrics
+from parasync_core.setups import RunConfig
+from parasync_core.sim.cabinet import first_stop
+from parasync_core.timeseries import TimeSeries
+
+STATS = ('mae', 'rmse', 'std')
+OUTCOME = ('stopped', 'first_stop', 'diverged', 'events')   # how the run ended: kept in every table
+
+
+def row_of(cfg: RunConfig, ts: TimeSeries) -> dict[str, Any]:
+    """The flat metric columns of one run (module doc)."""
+    platform = cfg.plant.platform
+    task = platform.task_errors(ts.x_ref, ts.q_meas, ts.meta['rig']) if platform.task_errors else None
+    err = metrics.error_series(ts.t, ts.q_ref, ts.q_meas, task)
+    row: dict[str, Any] = {}
+    for group, stats in metrics.summary(err).items():
+        for stat in STATS:
+            row.update(_columns(f'{group}.{stat}', stats[stat]))
+    f = np.asarray(ts.applied, dtype=float)
+    row.update(_columns('effort.rms', metrics.rmse(f)))
+    row.update(_columns('effort.peak', np.max(np.abs(f), axis=0)))
+    row.update(_columns('ripple.rms', metrics.rmse(np.diff(f, axis=0))))
+    stop = first_stop(ts.meta.get('events', []))
+    health = metrics.health(err.tracking, ts.command, cfg.controller.command_limit, platform.divergence)
+    row.update(stopped=stop is not None, first_stop=stop or '', diverged=health['diverged'],
+               events=len(ts.meta.get('events', [])))
+    return row
+
+
+def _columns(prefix: str, values) -> dict[str, float]:
+    return {f'{prefix}.{i}': float(v) for i, v in enumerate(np.asarray(values).ravel(), start=1)}
