@@ -26,6 +26,23 @@ def default_config() -> list[str]:
     return [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml')]
 
 
+PLATFORMS_DIR = ROOT / 'tests' / 'platforms'
+
+
+@pytest.fixture
+def stage(monkeypatch):
+    """The test-only platform ``stage2`` (tests/platforms) on sys.path (this process) and on PYTHONPATH (the nodes a
+    test starts)."""
+    from parasync_core import platforms
+    monkeypatch.syspath_prepend(str(PLATFORMS_DIR))
+    monkeypatch.setenv('PYTHONPATH', os.pathsep.join([str(PLATFORMS_DIR), os.environ.get('PYTHONPATH', '')]))
+    platforms.rescan()
+    yield platforms.get('stage2')
+    sys.modules.pop('parasync_stage2', None)
+    monkeypatch.undo()
+    platforms.rescan()
+
+
 def venv_bin(name: str) -> str:
     """An executable installed next to the running interpreter (the project venv's console scripts)."""
     return str(Path(sys.executable).parent / name)

@@ -2,31 +2,14 @@
 gantry, ``parasync_stage2``) and registered through the entry-point group ``parasync.platforms`` (its dist-info
 beside it), runs every law in-process with both engines and through the node graph, without a file of src/
 knowing it (``tests/test_architecture.py`` checks that src/ never names it)."""
-import os
-import sys
-
 import numpy as np
 import pytest
 
 import graph_runs as gr
-from conftest import CONFIG, ROOT
+from conftest import CONFIG, PLATFORMS_DIR
 
-PLATFORMS_DIR = ROOT / 'tests' / 'platforms'
 STAGE = PLATFORMS_DIR / 'stage2.yaml'
 FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied')
-
-
-@pytest.fixture
-def stage(monkeypatch):
-    """The test platform on sys.path (this process) and on PYTHONPATH (the nodes a test starts)."""
-    from parasync_core import platforms
-    monkeypatch.syspath_prepend(str(PLATFORMS_DIR))
-    monkeypatch.setenv('PYTHONPATH', os.pathsep.join([str(PLATFORMS_DIR), os.environ.get('PYTHONPATH', '')]))
-    platforms.rescan()
-    yield platforms.get('stage2')
-    sys.modules.pop('parasync_stage2', None)
-    monkeypatch.undo()
-    platforms.rescan()
 
 
 def configs(law: str, *overlays) -> list[str]:

@@ -67,9 +67,8 @@ class Sweep:
     @property
     def digest(self) -> str:
         """What decides every row: the base files' contents and the description (a resumed sweep must match)."""
-        text = json.dumps({'base': [f.doc for f in self.base.files], 'sweep': {k: v for k, v in self.doc.items()
-                                                                              if k not in ('plots', 'base')}},
-                          sort_keys=True, default=str)
+        sweep = {k: v for k, v in self.doc.items() if k not in ('plots', 'base')}
+        text = json.dumps({'base': [f.doc for f in self.base.files], 'sweep': sweep}, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def points(self) -> list[tuple]:

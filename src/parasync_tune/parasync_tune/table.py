@@ -82,4 +82,3 @@ class ResultDir:
 def _write_new(path: Path, data: bytes) -> None:
     with open(path, 'xb') as f:
         f.write(data)
-

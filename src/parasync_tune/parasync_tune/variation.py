@@ -51,8 +51,8 @@ class Base:
         self.files = list(files)
         self.flats: dict[str, Flat] = load_param_files(self.files)
         self.platform = setups.platform_of(self.flats['plant'])
-        self._decls = {node: setups.declarations(node, self.platform) for node in ('plant', 'controller',
-                                                                                  'trajectory')}
+        nodes = ('plant', 'controller', 'trajectory')
+        self._decls = {node: setups.declarations(node, self.platform) for node in nodes}
 
     def param(self, key: Key) -> Param:
         p = self._decls[key.node].params.get(key.name)
@@ -73,6 +73,9 @@ class Base:
             v = [v] * self.platform.n_joints
         return list(v) if p.is_array else v
 
+    def _given(self, section: str, name: str) -> Any:
+        return self.flats['plant' if section == 'shared' else section].values.get(name)
+
     def overlay(self, name: str, sample: Mapping[Key, Any], scale: Mapping[Key, bool]) -> Overlay:
         """The parameter file that sets each sampled key (samples of one parameter's joints combine)."""
         values: dict[tuple[str, str], Any] = {}
@@ -83,6 +86,8 @@ class Base:
             values[slot] = _apply(p, current, key.joint, x, scale.get(key, False))
         doc: dict[str, dict] = {}
         for (section, key_name), v in values.items():
+            if isinstance(v, list) and not isinstance(self._given(section, key_name), list) and len(set(v)) == 1:
+                v = v[0]               # the base gives one value for every joint: so must the overlay (rcl types)
             _nest(doc.setdefault(SECTIONS[section], {'ros__parameters': {}})['ros__parameters'], key_name, v)
         return Overlay(name, doc)
 
@@ -115,4 +120,3 @@ def _nest(d: dict, flat_name: str, value: Any) -> None:
 def load_candidate(base: Base, overlay: Overlay) -> setups.RunConfig:
     """The run the base files and ``overlay`` describe, validated as ``parasync-sim --check`` validates it."""
     return setups.load_run([*base.files, overlay])
-
