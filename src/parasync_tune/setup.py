@@ -20,6 +20,7 @@ setup(
     entry_points={
         'console_scripts': [
             'parasync-sweep = parasync_tune.sweep_cli:main',
+            'parasync-tune = parasync_tune.tune_cli:main',
         ],
     },
 )

@@ -32,7 +32,7 @@ from .setups import RunConfig
 from .sim.plant import Plant, new_drive
 from .structs import Struct
 
-GRID_POINTS = 6000
+GRID_POINTS = 3000
 LOWEST_HZ = 1e-2
 
 

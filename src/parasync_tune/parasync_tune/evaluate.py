@@ -8,7 +8,9 @@ Columns (SI units, joints and task axes numbered from 1 as in the reports):
 - ``ripple.rms.<i>``: RMS of the tick-to-tick change of the applied effort, √mean((f_k − f_(k−1))²): what the
   encoder quantization and noise become in the amplifier (the cost of stiff gains);
 - ``stopped`` (the cabinet disabled the amplifiers), ``first_stop`` (its one-line reason, '' if none),
-  ``diverged`` (:func:`parasync_core.metrics.health`), ``events`` (cabinet events).
+  ``diverged`` (:func:`parasync_core.metrics.health`), ``events`` (cabinet events);
+- with ``linear``: ``loop.spectral_radius`` and ``loop.gain_db.<i>``, ``loop.phase_deg.<i>``, the linearized
+  sampled loop's stability and loop-at-a-time margins at each actuator (:mod:`parasync_core.loop`).
 """
 from __future__ import annotations
 
@@ -16,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from parasync_core import metrics
+from parasync_core import loop, metrics
 from parasync_core.setups import RunConfig
 from parasync_core.sim.cabinet import first_stop
 from parasync_core.timeseries import TimeSeries
@@ -25,7 +27,7 @@ STATS = ('mae', 'rmse', 'std')
 OUTCOME = ('stopped', 'first_stop', 'diverged', 'events')   # how the run ended: kept in every table
 
 
-def row_of(cfg: RunConfig, ts: TimeSeries) -> dict[str, Any]:
+def row_of(cfg: RunConfig, ts: TimeSeries, linear: bool = False) -> dict[str, Any]:
     """The flat metric columns of one run (module doc)."""
     platform = cfg.plant.platform
     task = platform.task_errors(ts.x_ref, ts.q_meas, ts.meta['rig']) if platform.task_errors else None
@@ -42,7 +44,19 @@ def row_of(cfg: RunConfig, ts: TimeSeries) -> dict[str, Any]:
     health = metrics.health(err.tracking, ts.command, cfg.controller.command_limit, platform.divergence)
     row.update(stopped=stop is not None, first_stop=stop or '', diverged=health['diverged'],
                events=len(ts.meta.get('events', [])))
+    if linear:
+        row.update(loop_columns(cfg))
     return row
+
+
+def loop_columns(cfg: RunConfig) -> dict[str, float]:
+    """Stability and margins of the run's linearized sampled loop."""
+    lp = loop.linearize(cfg)
+    margins = lp.margins()
+    out = {'loop.spectral_radius': lp.spectral_radius}
+    out.update(_columns('loop.gain_db', [m.gain_db for m in margins]))
+    out.update(_columns('loop.phase_deg', [m.phase_deg for m in margins]))
+    return out
 
 
 def _columns(prefix: str, values) -> dict[str, float]:

@@ -14,6 +14,7 @@
       plant.command_delay: {values: [1, 2]}
       plant.seed:     {range: [1, 100000]}
     metrics: [tracking, synchronization.mae, ripple]   # column prefixes to keep (default: all)
+    linear: true                         # also the linearized loop's stability and margins (loop.* columns)
     plots:                               # PNGs written when the sweep is complete
       - {metric: tracking.mae.2, x: plant.body.m2}
       - {metric: ripple.rms.1, x: plant.viscous, y: plant.body.m2}
@@ -37,7 +38,7 @@ from parasync_core.params.reader import ConfigError, Overlay, read_yaml
 from .design import DESIGNS, Dimension, points
 from .variation import Base, parse_key
 
-TOP_KEYS = ('base', 'set', 'design', 'samples', 'seed', 'engine', 'vary', 'metrics', 'plots')
+TOP_KEYS = ('base', 'set', 'design', 'samples', 'seed', 'engine', 'vary', 'metrics', 'linear', 'plots')
 DIM_KEYS = ('values', 'range', 'steps', 'log', 'scale')
 
 
@@ -63,6 +64,7 @@ class Sweep:
     engine: str
     metrics: tuple[str, ...]
     plots: list[Plot] = field(default_factory=list)
+    linear: bool = False
 
     @property
     def digest(self) -> str:
@@ -89,9 +91,13 @@ class Sweep:
 
 def load(path: str | Path) -> Sweep:
     """Read and check a sweep description (ConfigError: one line naming the file and the key)."""
-    path = str(path)
-    doc = read_yaml(path)
-    where = lambda key: f'{path}: {key}'  # noqa: E731
+    return from_doc(str(path), read_yaml(path))
+
+
+def from_doc(path: str, doc: Any, prefix: str = '') -> Sweep:
+    """A sweep from its description ``doc``, as read from ``path`` (relative base files are found beside it;
+    ``prefix``: where in that file the description's keys sit, for messages)."""
+    where = lambda key: f'{path}: {prefix}{key}'  # noqa: E731
     if not isinstance(doc, dict):
         raise ConfigError(f'{path}: expected a mapping with keys {", ".join(TOP_KEYS)}')
     for key in doc:
@@ -120,7 +126,9 @@ def load(path: str | Path) -> Sweep:
     _require(isinstance(metrics, list) and all(isinstance(m, str) for m in metrics), where('metrics'),
              'a list of column prefixes', metrics)
     plots = [_plot(where(f'plots[{i}]'), p, [d.key.text for d in dims]) for i, p in enumerate(doc.get('plots') or [])]
-    return Sweep(path, doc, base, fixed, dims, design, samples, seed, engine, tuple(metrics), plots)
+    linear = doc.get('linear', False)
+    _require(isinstance(linear, bool), where('linear'), 'true or false', linear)
+    return Sweep(path, doc, base, fixed, dims, design, samples, seed, engine, tuple(metrics), plots, linear)
 
 
 def _base_files(path: str, base: Any) -> list[Overlay]:

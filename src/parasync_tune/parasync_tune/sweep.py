@@ -47,7 +47,7 @@ def evaluate(sweep: Sweep, runs: Sequence[int], pts: Sequence[tuple]) -> list[di
     series = run_batch(cfgs, workers=1, engine=sweep.engine)
     rows = []
     for i, cfg, ts in zip(runs, cfgs, series):
-        metrics = {k: v for k, v in row_of(cfg, ts).items() if sweep.keep(k) or k in OUTCOME}
+        metrics = {k: v for k, v in row_of(cfg, ts, sweep.linear).items() if sweep.keep(k) or k in OUTCOME}
         rows.append({'run': i, **sweep.inputs(pts[i]), **metrics})
     return rows
 

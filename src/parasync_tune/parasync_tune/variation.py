@@ -57,9 +57,9 @@ class Base:
     def param(self, key: Key) -> Param:
         p = self._decls[key.node].params.get(key.name)
         if p is None:
-            raise ValueError(f'{key.text}: {key.node} has no parameter {key.name!r} on {self.platform.name}')
+            raise ValueError(f'{key.node} has no parameter {key.name!r} on {self.platform.name}')
         if key.joint is not None and not (p.is_array and 1 <= key.joint <= self.platform.n_joints):
-            raise ValueError(f'{key.text}: [{key.joint}] needs a per-joint array and a joint 1 … '
+            raise ValueError(f'[{key.joint}] needs a per-joint array and a joint 1 … '
                              f'{self.platform.n_joints}')
         return p
 
@@ -68,7 +68,7 @@ class Base:
         p = self.param(key)
         v = self.flats[key.node].values.get(key.name, p.default)
         if v is None:
-            raise ValueError(f'{key.text}: the base files do not set it and it has no default')
+            raise ValueError('the base files do not set it and it has no default')
         if p.is_array and not isinstance(v, (list, tuple)):
             v = [v] * self.platform.n_joints
         return list(v) if p.is_array else v
@@ -103,6 +103,10 @@ def _apply(p: Param, current: Any, joint: int | None, x: Any, scale: bool) -> An
         return cast(old * x) if scale else cast(x)
     if not p.is_array:
         return put(current)
+    if isinstance(x, (list, tuple)):              # a whole per-joint value (e.g. a candidate's gains)
+        if joint is not None or scale or len(x) != len(current):
+            raise ValueError(f'{p.name}: a list replaces the whole value: {len(current)} values, no [joint], no scale')
+        return [cast(v) for v in x]
     out = list(current)
     for i in range(len(out)):
         if joint is None or i == joint - 1:

@@ -1,0 +1,36 @@
+# Robust tuning on the TAPMP default experiment (000 Section 5.2), the same budget, plants and constraints for
+# every law:  parasync-tune config/tuning/tapmp.yaml --law sc_dc -o bags/tune_sc_dc
+# Plants: motor-block and platform masses ±5 %, viscous and Coulomb friction ×0.5–2, 1–2 ticks of command
+# delay, other encoder-noise seeds (a Latin hypercube of 64). Margins: loop-at-a-time of the linearized sampled
+# loop with each plant's delay. Ripple limit: twice the paper gains' own ripple, so the Pareto front covers both
+# "the same ripple" and "twice the ripple".
+base: [../tapmp_sim.yaml, ../laws/sc_dc.yaml]
+law: sc_dc
+gains:
+  sc_dc: {lambda_p: [0.25, 16.0], lambda_v: [0.25, 16.0], B: [0.05, 20.0], D: [0.25, 4.0]}
+  apd_dc: {kp: [0.25, 16.0], kv: [0.25, 16.0]}
+  pd: {kp: [0.25, 16.0], kd: [0.25, 16.0]}
+  spd: {kp: [0.25, 16.0], kd: [0.25, 16.0], beta: [0.1, 10.0]}
+per_joint: true
+plants:
+  design: lhs
+  samples: 64
+  seed: 11
+  vary:
+    plant.body.mp: {range: [0.95, 1.05], scale: true}
+    plant.body.m1: {range: [0.95, 1.05], scale: true}
+    plant.body.m2: {range: [0.95, 1.05], scale: true}
+    plant.body.m3: {range: [0.95, 1.05], scale: true}
+    plant.viscous: {range: [0.5, 2.0], scale: true, log: true}
+    plant.coulomb: {range: [0.5, 2.0], scale: true, log: true}
+    plant.command_delay: {values: [1, 2]}
+    plant.seed: {range: [1, 1000000]}
+objective:
+  weights: {tracking.mae: 1.0, synchronization.mae: 1.0}
+  statistic: mean
+constraints:
+  ripple_rms: {relative: 2.0}
+  gain_margin_db: 6.0
+  phase_margin_deg: 45.0
+  no_trip: true
+budget: {trials: 96, batch: 8, seed: 1}

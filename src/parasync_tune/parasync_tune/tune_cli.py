@@ -1,0 +1,81 @@
+"""``parasync-tune``: find robust gains for one law on one platform (Optuna on Dask distributed).
+
+    parasync-tune TUNE.yaml -o OUT [--law LAW] [--trials N] [--workers N | --scheduler tcp://host:8786 | --serial]
+    parasync-tune TUNE.yaml --check
+
+OUT must be new; it gets tuned.yaml (for ``scripts/run_experiment.sh BASE… OUT/tuned.yaml``), tuning.yaml,
+trials.parquet, plants.parquet and report.md with its figures (:mod:`.tune_report`). Exit status: 0 tuned, 3 no
+candidate met the constraints (the report says so), 2 refused before any run.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+from parasync_core.params.reader import ConfigError
+from parasync_record import outputs
+
+from . import sweep, tune_report, tune_spec, tuner
+from .cluster import client
+
+EXIT_NONE_FEASIBLE = 3
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='parasync-tune', description=__doc__.split('\n')[0])
+    ap.add_argument('tuning', help='the tuning description (YAML)')
+    ap.add_argument('-o', '--out', help='output directory (must not exist)')
+    ap.add_argument('--law', help='tune this law instead of the description\'s')
+    ap.add_argument('--trials', type=int, help='candidates to evaluate (default: the description\'s budget)')
+    ap.add_argument('--check', action='store_true', help='validate and exit')
+    where = ap.add_mutually_exclusive_group()
+    where.add_argument('--workers', type=int, help='LocalCluster worker processes (default: one per usable CPU)')
+    where.add_argument('--scheduler', help='address of a running Dask scheduler, e.g. tcp://host:8786')
+    where.add_argument('--serial', action='store_true', help='run in this process, without Dask')
+    a = ap.parse_args(argv)
+    if not a.check and not a.out:
+        ap.error('-o/--out is required (or --check)')
+    try:
+        t = tune_spec.load(a.tuning, a.law)
+        if a.trials is not None:
+            if a.trials < 1:
+                raise ConfigError(f'--trials: expected an integer ≥ 1, got {a.trials}')
+            t = replace(t, trials=a.trials)
+        sweep.check(t.candidate(t.base_gains))
+        if a.check:
+            print(f'parasync-tune: {a.tuning} OK: {t.law}, {len(t.dimensions())} parameters, {t.trials} candidates '
+                  f'on {len(t.plants.points())} plants')
+            return 0
+        out = Path(a.out)
+        if out.exists():
+            raise outputs.OutputError(f'-o {out.absolute()}: exists (a tuning never overwrites; choose a new path)')
+        outputs.report_dir(out, '-o')
+    except (ConfigError, outputs.OutputError, OSError) as exc:
+        print(f'parasync-tune: {exc}', file=sys.stderr)
+        return 2
+    if a.serial:
+        study, nominal = _run(t, tuner.Evaluator())
+    else:
+        with client(a.scheduler, a.workers) as c:
+            study, nominal = _run(t, tuner.Evaluator(c))
+    tune_report.write(study, out, nominal)
+    best = study.best
+    if best is None:
+        print(f'parasync-tune: no candidate met the constraints; report in {out}', file=sys.stderr)
+        return EXIT_NONE_FEASIBLE
+    print(f'parasync-tune: {t.law}: objective {study.base.objective:.4g} → {best.objective:.4g} (trial '
+          f'{best.number}); tuned gains in {out / "tuned.yaml"}, report in {out / "report.md"}')
+    return 0
+
+
+def _run(t: tune_spec.Tuning, ev: tuner.Evaluator) -> tuple[tuner.Study, dict]:
+    study = tuner.tune(t, ev)
+    picks = [('base', study.base)] + ([('tuned', study.best)] if study.best else [])
+    rows = ev.rows([t.candidate(j.gains, nominal=True) for _, j in picks])
+    return study, {name: r[0] for (name, _), r in zip(picks, rows)}
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

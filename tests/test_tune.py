@@ -1,0 +1,123 @@
+"""parasync-tune: a tiny robust tuning improves on its start and meets its constraints, Dask workers give the
+serial trials, and the tuned overlay runs through the node graph to the in-process numbers."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+import graph_runs as gr
+from conftest import CONFIG
+from parasync_core.params.reader import ConfigError
+from parasync_core.setups import load_run
+from parasync_core.sim import runner
+from parasync_record import analysis, sim_cli
+from parasync_tune import tune_cli, tune_spec
+from parasync_tune.evaluate import row_of
+
+DURATION = 0.05
+BASE = [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'apd_dc.yaml')]
+CONSTRAINTS = {'ripple_rms': {'relative': 2.0}, 'gain_margin_db': 6.0, 'phase_margin_deg': 25.0, 'no_trip': True}
+
+
+def write_tuning(path: Path, **over) -> Path:
+    doc = {'base': BASE, 'set': {'shared.duration': DURATION},
+           'gains': {'apd_dc': {'kp': [0.25, 4.0], 'kv': [0.25, 4.0]}},
+           'plants': {'design': 'lhs', 'samples': 3, 'seed': 3,
+                      'vary': {'plant.body.m2': {'range': [0.95, 1.05], 'scale': True},
+                               'plant.command_delay': {'values': [1, 2]}}},
+           'constraints': CONSTRAINTS, 'budget': {'trials': 8, 'batch': 4, 'seed': 2}}
+    doc.update(over)
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+@pytest.fixture(scope='module')
+def tuned(tmp_path_factory) -> Path:
+    tmp = tmp_path_factory.mktemp('tune')
+    assert tune_cli.main([str(write_tuning(tmp / 'tune.yaml')), '-o', str(tmp / 'out'), '--serial']) == 0
+    return tmp / 'out'
+
+
+def test_a_tiny_tuning_improves_on_its_start_and_meets_every_constraint(tuned):
+    trials = pq.read_table(tuned / 'trials.parquet').to_pylist()
+    base = trials[0]
+    assert [t['trial'] for t in trials] == list(range(8))
+    assert all(base[f'factor.{g}.{j}'] == 1.0 for g in ('kp', 'kv') for j in (1, 2, 3))   # the starting point
+    record = yaml.safe_load((tuned / 'tuning.yaml').read_text())
+    best = trials[record['best_trial']]
+    assert best['feasible'] and best['objective'] < base['objective']
+    assert best['objective'] == min(t['objective'] for t in trials if t['feasible'])
+    # the constraints, from the tuned gains' own rows on every plant
+    rows = [r for r in pq.read_table(tuned / 'plants.parquet').to_pylist() if r['gains'] == 'tuned']
+    assert len(rows) == 3
+    assert min(r[f'loop.gain_db.{j}'] for r in rows for j in (1, 2, 3)) >= 6.0
+    assert min(r[f'loop.phase_deg.{j}'] for r in rows for j in (1, 2, 3)) >= 25.0
+    assert max(r['loop.spectral_radius'] for r in rows) < 1.0
+    assert not any(r['stopped'] or r['diverged'] for r in rows)
+    ripple = np.mean([max(r[f'ripple.rms.{j}'] for j in (1, 2, 3)) for r in rows])
+    assert ripple == pytest.approx(best['ripple'], rel=1e-15) and ripple <= record['ripple_limit']
+    assert record['ripple_limit'] == pytest.approx(2.0 * base['ripple'], rel=1e-15)
+    overlay = yaml.safe_load((tuned / 'tuned.yaml').read_text())['controller']['ros__parameters']
+    assert overlay['law'] == 'apd_dc'
+    assert overlay['gains']['apd_dc']['kp'] == [best[f'gain.kp.{j}'] for j in (1, 2, 3)]
+    report = (tuned / 'report.md').read_text()
+    assert '## Gains' in report and '| tuned |' in report
+    for png in ('convergence.png', 'pareto.png', 'robustness.png'):
+        assert (tuned / png).stat().st_size > 1000
+
+
+def test_two_dask_workers_give_the_serial_trials_bit_for_bit(tuned, tmp_path):
+    pytest.importorskip('distributed')
+    spec = write_tuning(tmp_path / 'tune.yaml')
+    assert tune_cli.main([str(spec), '-o', str(tmp_path / 'out'), '--workers', '2']) == 0
+    a = pq.read_table(tuned / 'trials.parquet')
+    b = pq.read_table(tmp_path / 'out' / 'trials.parquet')
+    assert a.equals(b)
+    assert (tuned / 'tuned.yaml').read_text() != '' and \
+        (tmp_path / 'out' / 'tuned.yaml').read_text().split('\n', 3)[3] == \
+        (tuned / 'tuned.yaml').read_text().split('\n', 3)[3]          # the same gains (the header names the file)
+
+
+def test_the_tuned_overlay_checks_and_its_graph_run_is_the_in_process_run(tuned, tmp_path, capsys):
+    short = gr.short_config(tmp_path, DURATION)
+    cfgs = BASE + [str(short), str(tuned / 'tuned.yaml')]
+    assert sim_cli.main(['--check', *cfgs]) == 0
+    assert 'law apd_dc, 500 ticks' in capsys.readouterr().out
+    done = gr.run(tmp_path / 'tuned.mcap', cfgs)
+    assert done.returncode == 0, done.stdout
+    g = analysis.load_run(tmp_path / 'tuned.mcap')
+    cfg = load_run(cfgs)
+    r = runner.run(cfg, 'numba')
+    for f in ('q_meas', 'q_ref', 'command', 'applied'):
+        np.testing.assert_array_equal(getattr(g, f), getattr(r, f), err_msg=f)
+    # and the in-process number is the tuning's own nominal evaluation of those gains
+    nominal = row_of(cfg, r)
+    report = (tuned / 'report.md').read_text()
+    want = ', '.join(f'{nominal[f"tracking.mae.{j}"]:.4g}' for j in (1, 2, 3))
+    assert f'| tracking.mae | ' in report and want in report
+
+
+@pytest.mark.parametrize('change, needle', [
+    ({'gains': {'sc_dc': {'lambda_p': [0.5, 2.0]}}}, 'gains: expected a search space for apd_dc'),
+    ({'gains': {'apd_dc': {'kq': [0.5, 2.0]}}}, 'gains.apd_dc.kq: expected a gain of the law (kp, kv, K_T1)'),
+    ({'gains': {'apd_dc': {'kp': [2.0, 0.5]}}}, 'gains.apd_dc.kp: expected [low, high] factors'),
+    ({'constraints': {'phase_margin': 45}}, 'constraints.phase_margin: expected one of'),
+    ({'objective': {'statistic': 'median'}}, 'objective.statistic: expected one of mean, quantile'),
+    ({'budget': {'trials': 0}}, 'budget.trials: expected an integer ≥ 1'),
+    ({'plants': {'vary': {'plant.mass': {'values': [1.0]}}}}, "plants.vary.plant.mass: plant has no parameter 'mass' on tapmp"),
+])
+def test_bad_tunings_are_refused_in_one_line(tmp_path, change, needle):
+    path = write_tuning(tmp_path / 't.yaml', **change)
+    with pytest.raises(ConfigError) as exc:
+        tune_spec.load(path)
+    assert str(path) in str(exc.value) and needle in str(exc.value) and '\n' not in str(exc.value)
+
+
+def test_an_existing_output_is_refused_before_any_run(tuned, tmp_path, capsys):
+    spec = write_tuning(tmp_path / 'tune.yaml')
+    assert tune_cli.main([str(spec), '-o', str(tuned), '--serial']) == 2
+    assert 'exists (a tuning never overwrites' in capsys.readouterr().err
