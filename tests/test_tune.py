@@ -98,7 +98,7 @@ def test_the_tuned_overlay_checks_and_its_graph_run_is_the_in_process_run(tuned,
     nominal = row_of(cfg, r)
     report = (tuned / 'report.md').read_text()
     want = ', '.join(f'{nominal[f"tracking.mae.{j}"]:.4g}' for j in (1, 2, 3))
-    assert f'| tracking.mae | ' in report and want in report
+    assert '| tracking.mae | ' in report and want in report
 
 
 @pytest.mark.parametrize('change, needle', [
@@ -108,7 +108,8 @@ def test_the_tuned_overlay_checks_and_its_graph_run_is_the_in_process_run(tuned,
     ({'constraints': {'phase_margin': 45}}, 'constraints.phase_margin: expected one of'),
     ({'objective': {'statistic': 'median'}}, 'objective.statistic: expected one of mean, quantile'),
     ({'budget': {'trials': 0}}, 'budget.trials: expected an integer ≥ 1'),
-    ({'plants': {'vary': {'plant.mass': {'values': [1.0]}}}}, "plants.vary.plant.mass: plant has no parameter 'mass' on tapmp"),
+    ({'plants': {'vary': {'plant.mass': {'values': [1.0]}}}},
+     "plants.vary.plant.mass: plant has no parameter 'mass' on tapmp"),
 ])
 def test_bad_tunings_are_refused_in_one_line(tmp_path, change, needle):
     path = write_tuning(tmp_path / 't.yaml', **change)
