@@ -1,6 +1,6 @@
-"""ParaSync benchmark: every speed figure of issue 7 with its ratio to a baseline measured in the same run.
+"""ParaSync benchmark: every speed figure with its ratio to a baseline measured in the same run.
 
-    scripts/bench [--ticks N] [--skip graph,variants,core,recorder,analysis]
+    scripts/bench [--ticks N] [--skip graph,variants,core,sweep,recorder,analysis]
 
 1. baseline   a bare lock-step ping-pong between two rclpy processes (`rclpy.spin_once`, JointState, RELIABLE)
 2. graph      the default TAPMP experiment (SC–DC, 2.5 s = 25,000 ticks at 10 kHz, recorder on) through the node
@@ -8,8 +8,11 @@
               real-time factor, ratio to the baseline, CPU cores used, whether the bag holds every message
 3. core       in-process µs/tick and real-time factor of both platforms, reference numpy path and compiled
               (`parasync-bench`), and a batch of 16 runs
-4. recorder   messages/s the recorder takes from an unpaced publisher, nothing dropped
-5. analysis   seconds to analyse a bag of ≈ 1,000,000 messages
+4. sweep      runs/s of a 64-run Monte-Carlo sweep of the default experiment (config/sweeps/tapmp_mass_friction.yaml)
+              on a Dask LocalCluster of 1 and of 2 worker processes, and their ratio (cluster start-up and the
+              workers' first kernel load not counted)
+5. recorder   messages/s the recorder takes from an unpaced publisher, nothing dropped
+6. analysis   seconds to analyse a bag of ≈ 1,000,000 messages
 
 A benchmark, not a test: it asserts nothing about speed. DDS stays on localhost, each part in its own domain.
 """
@@ -24,8 +27,6 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -175,12 +176,28 @@ def analysis(ticks: int, tmp: Path) -> tuple[float, int]:
     return time.perf_counter() - t0, n
 
 
+def sweeps(tmp: Path, workers=(1, 2)) -> dict[int, float]:
+    """Runs per second of the mass/friction sweep with each number of local workers."""
+    from parasync_tune import spec, sweep
+    from parasync_tune.cluster import client
+    from parasync_tune.table import ResultDir
+    sw = spec.load(ROOT / 'config' / 'sweeps' / 'tapmp_mass_friction.yaml')
+    pts = sweep.check(sw)
+    out = {}
+    for w in workers:
+        with client(workers=w) as c:
+            c.run(sweep.evaluate, sw, [0], pts)           # every worker loads the compiled kernels once
+            done = sweep.run(sw, ResultDir(tmp / f'sweep{w}', spec.dump(sw), sw.digest), c, progress=lambda s: None)
+        out[w] = done.rate
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--ticks', type=int, default=None,
                     help='graph run length in 10 kHz ticks (default: the experiment\'s own 2.5 s, 25,000 ticks)')
     ap.add_argument('--skip', default='', help='comma-separated parts to skip: graph, variants (the non-default '
-                                               'graph variants), core, recorder, analysis')
+                                               'graph variants), core, sweep, recorder, analysis')
     a = ap.parse_args()
     skip = set(filter(None, a.skip.split(',')))
     with tempfile.TemporaryDirectory() as d:
@@ -204,6 +221,10 @@ def main() -> int:
                       f'{us / fus:.0f}× numpy)')
                 print(f'core      {run:13s} batch of 16 ({threads} threads): {agg:8.1f} simulated s per wall s '
                       f'({agg / frtf:.2f}× one compiled run)')
+        if 'sweep' not in skip:
+            r = sweeps(tmp)
+            print(f'sweep     64 runs of 2.5 s, LocalCluster:        {r[1]:8.1f} runs/s with 1 worker, '
+                  f'{r[2]:.1f} with 2 ({r[2] / r[1]:.2f}×)')
         if 'recorder' not in skip:
             rate, streams = recorder(50000, tmp)
             print(f'recorder  unpaced publisher, own process:        {rate:8.0f} messages/s ({streams} of {2 * 50000} '

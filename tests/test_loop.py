@@ -52,25 +52,28 @@ def test_the_linearized_stage_is_the_closed_form_pd_loop(stage, delay):
     np.testing.assert_allclose(got[:, 0], want, rtol=1e-6)
     np.testing.assert_allclose(got[:, 1], want, rtol=1e-6)
     grid = lp.frequencies()
-    ref = loop.margins_of(grid, pd_return_ratio(grid, kp, kd, delay))
+    ref = loop.margins_of(grid, pd_return_ratio(grid, kp, kd, delay), lambda f: pd_return_ratio(f, kp, kd, delay))
     for m in lp.margins():
-        assert m.gain_db == pytest.approx(ref.gain_db, abs=1e-4)
-        assert m.phase_deg == pytest.approx(ref.phase_deg, abs=1e-4)
+        assert m.gain_db == pytest.approx(ref.gain_db, abs=1e-5)
+        assert m.phase_deg == pytest.approx(ref.phase_deg, abs=1e-5)
+        assert m.gain_crossover_hz == pytest.approx(ref.gain_crossover_hz, rel=1e-6)
 
 
 @pytest.mark.parametrize('k, d', [(50.0, 1), (200.0, 2), (20.0, 3)])
 def test_margins_of_a_sampled_integrator_with_delay(k, d):
     """l(z) = kT/(z − 1) z^(−d): |l| = kT / (2 sin(ωT/2)), ∠l = −90° − ωT(d + ½), so the gain crossover is at
     ω_c = (2/T) asin(kT/2) with PM = 90° − ω_c T (d + ½), the phase crossover at ω_p = π / (2T(d + ½))."""
-    hz = np.geomspace(1e-2, 0.5 / T, 20000)
-    z = np.exp(2j * np.pi * hz * T)
-    m = loop.margins_of(hz, k * T / (z - 1.0) * z ** (-d))
+    def ret(hz):
+        z = np.exp(2j * np.pi * hz * T)
+        return k * T / (z - 1.0) * z ** (-d)
+    hz = np.geomspace(1e-2, 0.5 / T, 600)
     wc = 2.0 / T * math.asin(k * T / 2.0)
     wp = math.pi / (2.0 * T * (d + 0.5))
-    assert m.phase_deg == pytest.approx(90.0 - math.degrees(wc * T * (d + 0.5)), abs=1e-3)
-    assert m.gain_crossover_hz == pytest.approx(wc / (2 * math.pi), rel=1e-4)
-    assert m.gain_db == pytest.approx(-20.0 * math.log10(k * T / (2.0 * math.sin(wp * T / 2.0))), abs=1e-3)
-    assert m.phase_crossover_hz == pytest.approx(wp / (2 * math.pi), rel=1e-4)
+    for m, tol in ((loop.margins_of(hz, ret(hz), ret), 1e-7), (loop.margins_of(hz, ret(hz)), 2e-2)):
+        assert m.phase_deg == pytest.approx(90.0 - math.degrees(wc * T * (d + 0.5)), abs=tol)
+        assert m.gain_crossover_hz == pytest.approx(wc / (2 * math.pi), rel=tol)
+        assert m.gain_db == pytest.approx(-20.0 * math.log10(k * T / (2.0 * math.sin(wp * T / 2.0))), abs=tol)
+        assert m.phase_crossover_hz == pytest.approx(wp / (2 * math.pi), rel=tol)
 
 
 def test_the_stability_verdict_predicts_the_simulated_divergence(stage):

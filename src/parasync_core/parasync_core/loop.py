@@ -1,6 +1,7 @@
 """The linearized sampled loop of a run configuration: closed-loop stability and loop-at-a-time margins.
 
-Both halves are linearized from the very kernels that run the experiment (run by CPython), by central differences
+Both halves are linearized from the very kernels that run the experiment (with the configured engines: the same
+numbers either way, :mod:`parasync_core.kernels`), by central differences
 around a stationary operating point — the path's first pose x₀ at rest, the reference held there:
 
 - **plant** ``u_k → q_k``: one servo period of :func:`~parasync_core.sim.plant.transition` (amplifier, RK4 of the
@@ -17,13 +18,14 @@ the loop is stable iff the closed-loop matrix has spectral radius < 1 (:attr:`Lo
 **loop-at-a-time margins** open the loop at its actuator only, the other joints closed:
 ``l_i = −(T_ii + T_io (I − T_oo)⁻¹ T_oi)``; the gain margin is the smallest |20 log₁₀ |l_i|| where l_i crosses the
 negative real axis (both directions: a conditionally stable loop has a lower margin too), the phase margin the
-smallest 180° − |∠l_i| where |l_i| = 1, on a log grid of frequencies up to Nyquist with the crossings
-interpolated. The frequency responses use LAPACK (numpy.linalg): whole-array analysis, not per-tick arithmetic, so
-their last bits may differ between CPUs.
+smallest 180° − |∠l_i| where |l_i| = 1: crossings found on a log grid of frequencies up to Nyquist, then located
+by bisection on l_i itself. The frequency responses use LAPACK (numpy.linalg): whole-array analysis, not per-tick
+arithmetic, so their last bits may differ between CPUs.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 
@@ -32,7 +34,7 @@ from .setups import RunConfig
 from .sim.plant import Plant, new_drive
 from .structs import Struct
 
-GRID_POINTS = 3000
+GRID_POINTS = 600
 LOWEST_HZ = 1e-2
 
 
@@ -111,27 +113,65 @@ class Loop:
 
     def margins(self) -> list[Margins]:
         hz = self.frequencies()
-        return [margins_of(hz, ret) for ret in self.loop_at_a_time(hz).T]
+        return margins_all(hz, self.loop_at_a_time(hz), self.loop_at_a_time)
 
 
-def margins_of(hz: np.ndarray, ret: np.ndarray) -> Margins:
-    """Gain and phase margins of a SISO return ratio ``ret`` sampled at ``hz`` (module doc)."""
-    mag_db = 20.0 * np.log10(np.abs(ret))
-    gm, f_pc = np.inf, np.nan
-    im, re = ret.imag, ret.real
-    for k in np.flatnonzero((np.sign(im[:-1]) != np.sign(im[1:])) & (re[:-1] < 0) & (re[1:] < 0)):
-        a = im[k] / (im[k] - im[k + 1])
-        g = abs(mag_db[k] + a * (mag_db[k + 1] - mag_db[k]))
-        if g < gm:
-            gm, f_pc = g, float(np.exp(np.log(hz[k]) + a * (np.log(hz[k + 1]) - np.log(hz[k]))))
-    pm, f_gc = np.inf, np.nan
-    for k in np.flatnonzero(np.sign(mag_db[:-1]) != np.sign(mag_db[1:])):
-        a = mag_db[k] / (mag_db[k] - mag_db[k + 1])
-        ph = np.angle(ret[k] + a * (ret[k + 1] - ret[k]), deg=True)
-        p = 180.0 - abs(ph)
-        if p < pm:
-            pm, f_gc = p, float(np.exp(np.log(hz[k]) + a * (np.log(hz[k + 1]) - np.log(hz[k]))))
-    return Margins(float(gm), float(pm), f_gc, f_pc)
+def margins_of(hz: np.ndarray, ret: np.ndarray, exact: Callable[[np.ndarray], np.ndarray] | None = None) -> Margins:
+    """Gain and phase margins of a SISO return ratio ``ret`` sampled at ``hz`` (:func:`margins_all`)."""
+    return margins_all(hz, ret[:, None], None if exact is None else (lambda f: exact(f)[:, None]))[0]
+
+
+def margins_all(hz: np.ndarray, R: np.ndarray, exact: Callable[[np.ndarray], np.ndarray] | None = None,
+                steps: int = 24) -> list[Margins]:
+    """The margins of each column of ``R`` (return ratios sampled at ``hz``, (len(hz), n)) — module doc: crossings
+    found on the grid, then located by ``steps`` bisections in log frequency on ``exact`` (frequencies → (len, n)
+    return ratios), all crossings of all columns at once; without ``exact``, by linear interpolation."""
+    kinds = {'phase': lambda r: r.imag, 'gain': lambda r: np.abs(r) - 1.0}
+    jobs = []                                              # (column, kind, grid index)
+    for col in range(R.shape[1]):
+        r = R[:, col]
+        for kind, g in kinds.items():
+            v = g(r)
+            left = (r.real[:-1] < 0) & (r.real[1:] < 0) if kind == 'phase' else True
+            ok = (np.sign(v[:-1]) != np.sign(v[1:])) & left
+            jobs += [(col, kind, k) for k in np.flatnonzero(ok)]
+    found = _locate(hz, R, jobs, kinds, exact, steps)
+    out = []
+    for col in range(R.shape[1]):
+        gm, f_pc, pm, f_gc = np.inf, np.nan, np.inf, np.nan
+        for (c, kind, _), (f, r) in zip(jobs, found):
+            if c != col:
+                continue
+            if kind == 'phase' and r.real < 0 and abs(20.0 * np.log10(abs(r))) < gm:
+                gm, f_pc = abs(20.0 * np.log10(abs(r))), f
+            if kind == 'gain' and 180.0 - abs(np.angle(r, deg=True)) < pm:
+                pm, f_gc = 180.0 - abs(np.angle(r, deg=True)), f
+        out.append(Margins(float(gm), float(pm), float(f_gc), float(f_pc)))
+    return out
+
+
+def _locate(hz, R, jobs, kinds, exact, steps) -> list[tuple[float, complex]]:
+    if not jobs:
+        return []
+    cols = np.array([c for c, _, _ in jobs])
+    k = np.array([k for _, _, k in jobs])
+    g = [kinds[kind] for _, kind, _ in jobs]
+    lo, hi = np.log(hz[k]), np.log(hz[k + 1])
+    if exact is None:
+        v0 = np.array([gi(R[ki, c]) for gi, ki, c in zip(g, k, cols)])
+        v1 = np.array([gi(R[ki + 1, c]) for gi, ki, c in zip(g, k, cols)])
+        a = v0 / (v0 - v1)
+        r = R[k, cols] + a * (R[k + 1, cols] - R[k, cols])
+        return list(zip(np.exp(lo + a * (hi - lo)).tolist(), r))
+    side = np.array([np.sign(gi(R[ki, c])) for gi, ki, c in zip(g, k, cols)])
+    rows = np.arange(len(jobs))
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        r = exact(np.exp(mid))[rows, cols]
+        same = np.array([np.sign(gi(ri)) for gi, ri in zip(g, r)]) == side
+        lo, hi = np.where(same, mid, lo), np.where(same, hi, mid)
+    f = np.exp(0.5 * (lo + hi))
+    return list(zip(f.tolist(), exact(f)[rows, cols]))
 
 
 def linearize(cfg: RunConfig) -> Loop:
@@ -149,11 +189,11 @@ def _start_pose(cfg: RunConfig) -> np.ndarray:
 
 
 def _plant(cfg: RunConfig, x0: np.ndarray) -> StateSpace:
-    """u → q over one period without delay, from the plant's own kernels (CPython)."""
+    """u → q over one period without delay, from the plant's own kernels."""
     buf = cfg.plant.params.buffer.copy()
     buf['coulomb'], buf['delay'], buf['lsb'], buf['noise_std'], buf['limit'] = 0.0, 0, 0.0, 0.0, np.inf
     params = Struct.over(cfg.plant.params.name, buf)     # (a struct's scalar fields are read when it is made)
-    plant = Plant(replace(cfg.plant, params=params, start='at_rest'), 'numpy')
+    plant = Plant(replace(cfg.plant, params=params, start='at_rest'))
     n, m = cfg.plant.n_joints, len(x0)
     y0 = np.concatenate([x0, np.zeros(m)])
     drive = new_drive(n)
@@ -202,7 +242,7 @@ def _controller(cfg: RunConfig, x0: np.ndarray) -> StateSpace:
     setup = cfg.controller
     n = setup.n_joints
     setup = replace(setup, gains=setup.law.gains_of(setup.values, [np.inf] * n))    # the unsaturated law
-    ctl = Controller(setup, 'numpy')
+    ctl = Controller(setup)
     m = setup.task_dims
     q0, qd, qdd = np.zeros(n), np.zeros(n), np.zeros(n)
     cfg.plant.platform.kernels['joint_motion'](x0, np.zeros(m), np.zeros(m), cfg.reference.geometry, q0, qd, qdd,

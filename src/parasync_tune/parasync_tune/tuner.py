@@ -50,16 +50,29 @@ class Judged:
     def feasible(self) -> bool:
         return all(v <= 0.0 for v in self.violations.values()) and math.isfinite(self.objective)
 
+    def plant_means(self) -> dict[str, float]:
+        return plant_means_of(self.rows)
+
     def record(self) -> dict[str, Any]:
         """The trial's row of the trials table."""
         out: dict[str, Any] = {'trial': self.number, 'objective': self.objective, 'ripple': self.ripple,
                                'effort_peak': self.peak, 'effort_rms': self.rms, 'trips': self.trips,
                                'gain_margin_db': self.gain_db, 'phase_margin_deg': self.phase_deg,
                                'spectral_radius': self.radius, 'feasible': self.feasible}
+        out.update(self.plant_means())
         out.update({f'violation.{k}': v for k, v in self.violations.items()})
         out.update({f'factor.{k}': v for k, v in self.factors.items()})
         out.update({f'gain.{g}.{i}': x for g, v in self.gains.items() for i, x in enumerate(v, start=1)})
         return out
+
+
+MEANS = ('tracking.mae.', 'synchronization.mae.', 'task.mae.', 'ripple.rms.', 'effort.rms.')
+
+
+def plant_means_of(rows: list[dict]) -> dict[str, float]:
+    """Per joint (axis), the mean over the plants of the error, ripple and effort columns (``mean.<column>``)."""
+    cols = [k for k in (rows[0] if rows else {}) if k.startswith(MEANS)]
+    return {f'mean.{k}': float(np.mean([r[k] for r in rows])) for k in cols}
 
 
 def plant_objective(tuning: Tuning, row: dict) -> float:

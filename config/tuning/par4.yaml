@@ -1,0 +1,31 @@
+# Robust tuning on the Par4 (001 case study 1: 40 s circle at 200 Hz), the same budget, plants and constraints for
+# every law:  parasync-tune config/tuning/par4.yaml --law spd_tde -o bags/tune_spd_tde
+# Plants: arm and plate masses ±5 %, viscous and Coulomb friction ×0.5–2, 0–1 ticks of command delay (the CAN hop),
+# other encoder-noise seeds (a Latin hypercube of 64). Ripple: the tick-to-tick change of the joint torque [N·m].
+base: [../par4_sim.yaml, ../laws/spd_tde.yaml]
+law: spd_tde
+gains:
+  pd: {kp: [0.25, 8.0], kd: [0.25, 8.0]}
+  spd: {kp: [0.25, 8.0], kd: [0.25, 8.0], beta: [0.1, 10.0]}
+  spd_tde: {kp_star: [0.25, 8.0], kd_star: [0.25, 8.0], beta_star: [0.1, 10.0], M_bar: [0.25, 2.0]}
+per_joint: true
+plants:
+  design: lhs
+  samples: 64
+  seed: 11
+  vary:
+    plant.body.arm_mass: {range: [0.95, 1.05], scale: true}
+    plant.body.plate_mass: {range: [0.95, 1.05], scale: true}
+    plant.viscous: {range: [0.5, 2.0], scale: true, log: true}
+    plant.coulomb: {range: [0.5, 2.0], scale: true, log: true}
+    plant.command_delay: {values: [0, 1]}
+    plant.seed: {range: [1, 1000000]}
+objective:
+  weights: {tracking.rmse: 1.0, synchronization.rmse: 1.0}   # 001 Tables 3–8 report RMSE
+  statistic: mean
+constraints:
+  ripple_rms: {relative: 2.0}
+  gain_margin_db: 6.0
+  phase_margin_deg: 45.0
+  no_trip: true
+budget: {trials: 96, batch: 8, seed: 1}
