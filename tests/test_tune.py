@@ -122,3 +122,26 @@ def test_an_existing_output_is_refused_before_any_run(tuned, tmp_path, capsys):
     spec = write_tuning(tmp_path / 'tune.yaml')
     assert tune_cli.main([str(spec), '-o', str(tuned), '--serial']) == 2
     assert 'exists (a tuning never overwrites' in capsys.readouterr().err
+
+
+def test_the_fair_report_compares_the_laws_at_the_same_ripple(tuned, tmp_path):
+    from parasync_tune import fair
+    run = tmp_path / 'run'
+    run.mkdir()
+    (run / 'tune_apd_dc').symlink_to(tuned)
+    spec = write_tuning(tmp_path / 'tune.yaml', gains={'pd': {'kp': [0.25, 4.0], 'kd': [0.25, 4.0]}})
+    status = tune_cli.main([str(spec), '--law', 'pd', '-o', str(run / 'tune_pd'), '--serial'])
+    assert status in (0, tune_cli.EXIT_NONE_FEASIBLE)      # a law none of whose candidates qualifies is reported
+    files = fair.run_files(str(spec), 'pd', run / 'pd.yaml')
+    assert sim_cli.main(['--check', *files]) == 0                     # the graph run's files: law pd, 500 ticks
+    assert fair.main(['report', str(run), 'apd_dc', 'pd']) == 0
+    text = (run / 'fair.md').read_text()
+    apd, pd = (pq.read_table(run / f'tune_{law}' / 'trials.parquet').to_pylist() for law in ('apd_dc', 'pd'))
+    r = apd[0]['ripple']                                               # the first law's paper ripple
+    for rows, law in ((apd, 'apd_dc'), (pd, 'pd')):
+        best = fair.best_within(rows, r)
+        assert best is None or (best['feasible'] and best['ripple'] <= r)
+        cell = f'| 1R | {law} | {best["trial"]} |' if best else f'| 1R | {law} | — |'
+        assert cell in text
+    assert ('| pd | tuned | no feasible candidate |' in text) == (status == tune_cli.EXIT_NONE_FEASIBLE)
+    assert fair.main(['report', str(run), 'apd_dc', 'pd']) == 2        # never overwritten
