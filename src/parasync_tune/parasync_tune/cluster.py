@@ -34,6 +34,19 @@ def client(scheduler: str | None = None, workers: int | None = None) -> Iterator
         yield c
 
 
+def add_arguments(ap) -> None:
+    """The command-line choice of where runs go: ``--workers N``, ``--scheduler ADDRESS`` or ``--serial``."""
+    where = ap.add_mutually_exclusive_group()
+    where.add_argument('--workers', type=int, help='LocalCluster worker processes (default: one per usable CPU)')
+    where.add_argument('--scheduler', help='address of a running Dask scheduler, e.g. tcp://host:8786')
+    where.add_argument('--serial', action='store_true', help='run in this process, without Dask')
+
+
+def chosen(args):
+    """The client :func:`add_arguments`' options ask for, as a context manager (None: serially, here)."""
+    return contextlib.nullcontext(None) if args.serial else client(args.scheduler, args.workers)
+
+
 def worker_count(c) -> int:
     """Threads the cluster offers (what batches are sized for)."""
     return max(1, sum(w.get('nthreads', 1) for w in c.scheduler_info().get('workers', {}).values()))

@@ -16,8 +16,7 @@ from pathlib import Path
 
 from parasync_core.params.reader import ConfigError
 
-from . import plots, spec, sweep
-from .cluster import client
+from . import cluster, plots, spec, sweep
 from .table import ResultDir, TableError
 
 
@@ -26,10 +25,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('sweep', help='the sweep description (YAML)')
     ap.add_argument('-o', '--out', help='output directory (new, empty, or this sweep\'s to resume)')
     ap.add_argument('--check', action='store_true', help='validate and exit')
-    where = ap.add_mutually_exclusive_group()
-    where.add_argument('--workers', type=int, help='LocalCluster worker processes (default: one per usable CPU)')
-    where.add_argument('--scheduler', help='address of a running Dask scheduler, e.g. tcp://host:8786')
-    where.add_argument('--serial', action='store_true', help='run in this process, without Dask')
+    cluster.add_arguments(ap)
     a = ap.parse_args(argv)
     if not a.check and not a.out:
         ap.error('-o/--out is required (or --check)')
@@ -43,11 +39,8 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, TableError, OSError) as exc:
         print(f'parasync-sweep: {exc}', file=sys.stderr)
         return 2
-    if a.serial:
-        outcome = sweep.run(sw, out)
-    else:
-        with client(a.scheduler, a.workers) as c:
-            outcome = sweep.run(sw, out, c)
+    with cluster.chosen(a) as c:
+        outcome = sweep.run(sw, out, c)
     table = out.table()
     figures = Path(a.out) / 'plots'
     for p in sw.plots:

@@ -17,8 +17,7 @@ from pathlib import Path
 from parasync_core.params.reader import ConfigError
 from parasync_record import outputs
 
-from . import sweep, tune_report, tune_spec, tuner
-from .cluster import client
+from . import cluster, sweep, tune_report, tune_spec, tuner
 
 EXIT_NONE_FEASIBLE = 3
 
@@ -30,10 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--law', help='tune this law instead of the description\'s')
     ap.add_argument('--trials', type=int, help='candidates to evaluate (default: the description\'s budget)')
     ap.add_argument('--check', action='store_true', help='validate and exit')
-    where = ap.add_mutually_exclusive_group()
-    where.add_argument('--workers', type=int, help='LocalCluster worker processes (default: one per usable CPU)')
-    where.add_argument('--scheduler', help='address of a running Dask scheduler, e.g. tcp://host:8786')
-    where.add_argument('--serial', action='store_true', help='run in this process, without Dask')
+    cluster.add_arguments(ap)
     a = ap.parse_args(argv)
     if not a.check and not a.out:
         ap.error('-o/--out is required (or --check)')
@@ -55,11 +51,8 @@ def main(argv: list[str] | None = None) -> int:
     except (ConfigError, outputs.OutputError, OSError) as exc:
         print(f'parasync-tune: {exc}', file=sys.stderr)
         return 2
-    if a.serial:
-        study, nominal = _run(t, tuner.Evaluator())
-    else:
-        with client(a.scheduler, a.workers) as c:
-            study, nominal = _run(t, tuner.Evaluator(c))
+    with cluster.chosen(a) as c:
+        study, nominal = _run(t, tuner.Evaluator(c))
     tune_report.write(study, out, nominal)
     best = study.best
     if best is None:

@@ -96,61 +96,54 @@ def _figures(names: Sequence[str]) -> list[str]:
     return ['## Figures', ''] + [f'![{n}]({n})' for n in names]
 
 
-def _plt():
+def _figure(path: Path, title: str, xlabel: str, ylabel: str, draw) -> Path:
+    """One PNG: ``draw(ax)`` plots, then labels, legend and the file."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    return plt
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), layout='constrained')
+    draw(ax)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc='best')
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def _convergence(study: Study, path: Path) -> Path:
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), layout='constrained')
-    n = [j.number for j in study.trials]
-    obj = [j.objective if j.feasible else np.nan for j in study.trials]
-    best = np.fmin.accumulate(np.where(np.isnan(obj), np.inf, obj))
-    ax.semilogy(n, obj, '.', alpha=0.5, label='feasible candidates')
-    ax.semilogy(n, np.where(np.isfinite(best), best, np.nan), '-', label='best so far')
-    ax.axhline(study.base.objective, color='k', ls=':', label='base gains')
-    ax.set_xlabel('trial')
-    ax.set_ylabel('objective [SI]')
-    ax.set_title('Convergence')
-    ax.legend(loc='upper right')
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    def draw(ax) -> None:
+        n = [j.number for j in study.trials]
+        obj = [j.objective if j.feasible else np.nan for j in study.trials]
+        best = np.fmin.accumulate(np.where(np.isnan(obj), np.inf, obj))
+        ax.semilogy(n, obj, '.', alpha=0.5, label='feasible candidates')
+        ax.semilogy(n, np.where(np.isfinite(best), best, np.nan), '-', label='best so far')
+        ax.axhline(study.base.objective, color='k', ls=':', label='base gains')
+    return _figure(path, 'Convergence', 'trial', 'objective [SI]', draw)
 
 
 def _pareto(study: Study, path: Path) -> Path:
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), layout='constrained')
-    ok = [j for j in study.trials if j.feasible]
-    bad = [j for j in study.trials if not j.feasible and np.isfinite(j.objective)]
-    ax.loglog([j.ripple for j in bad], [j.objective for j in bad], 'x', color='0.7', label='infeasible')
-    ax.loglog([j.ripple for j in ok], [j.objective for j in ok], '.', label='feasible')
-    front = study.front()
-    ax.loglog([j.ripple for j in front], [j.objective for j in front], '-o', label='Pareto front')
-    ax.loglog([study.base.ripple], [study.base.objective], 'k*', ms=12, label='base gains')
-    if study.ripple_limit:
-        ax.axvline(study.ripple_limit, color='r', ls=':', label='ripple limit')
-    ax.set_xlabel('ripple: RMS of Δeffort per tick')
-    ax.set_ylabel('objective [SI]')
-    ax.set_title('Error against ripple')
-    ax.legend(loc='best')
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    def draw(ax) -> None:
+        ok = [j for j in study.trials if j.feasible]
+        bad = [j for j in study.trials if not j.feasible and np.isfinite(j.objective)]
+        ax.loglog([j.ripple for j in bad], [j.objective for j in bad], 'x', color='0.7', label='infeasible')
+        ax.loglog([j.ripple for j in ok], [j.objective for j in ok], '.', label='feasible')
+        front = study.front()
+        ax.loglog([j.ripple for j in front], [j.objective for j in front], '-o', label='Pareto front')
+        ax.loglog([study.base.ripple], [study.base.objective], 'k*', ms=12, label='base gains')
+        if study.ripple_limit:
+            ax.axvline(study.ripple_limit, color='r', ls=':', label='ripple limit')
+    return _figure(path, 'Error against ripple', 'ripple: RMS of Δeffort per tick', 'objective [SI]', draw)
 
 
 def _robustness(study: Study, path: Path) -> Path:
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), layout='constrained')
     sets = [('base', study.base)] + ([('tuned', study.best)] if study.best else [])
-    data = [[plant_objective(study.tuning, r) for r in j.rows] for _, j in sets]
-    ax.boxplot(data, tick_labels=[n for n, _ in sets])
-    ax.set_yscale('log')
-    ax.set_ylabel('objective per plant [SI]')
-    ax.set_title(f'Spread over {len(study.base.rows)} perturbed plants')
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+
+    def draw(ax) -> None:
+        ax.boxplot([[plant_objective(study.tuning, r) for r in j.rows] for _, j in sets],
+                   tick_labels=[n for n, _ in sets])
+        ax.set_yscale('log')
+    return _figure(path, f'Spread over {len(study.base.rows)} perturbed plants', 'gains', 'objective per plant [SI]',
+                   draw)
