@@ -2,8 +2,9 @@
 # every law:  parasync-tune config/tuning/tapmp.yaml --law sc_dc -o bags/tune_sc_dc
 # Plants: motor-block and platform masses ±5 %, viscous and Coulomb friction ×0.5–2, 1–2 ticks of command
 # delay, other encoder-noise seeds (a Latin hypercube of 64). Margins: loop-at-a-time of the linearized sampled
-# loop with each plant's delay. Ripple limit: twice the paper gains' own ripple, so the Pareto front covers both
-# "the same ripple" and "twice the ripple".
+# loop with each plant's delay. Ripple limit: four times the paper gains' own ripple, so that the Pareto front
+# covers "the same ripple", "twice the ripple" and beyond (with 2× the limit, 40 SC–DC candidates found none
+# meeting a 45° phase margin on all 64 plants).
 base: [../tapmp_sim.yaml, ../laws/sc_dc.yaml]
 law: sc_dc
 gains:
@@ -29,7 +30,7 @@ objective:
   weights: {tracking.mae: 1.0, synchronization.mae: 1.0}
   statistic: mean
 constraints:
-  ripple_rms: {relative: 2.0}
+  ripple_rms: {relative: 4.0}
   gain_margin_db: 6.0
   phase_margin_deg: 45.0
   no_trip: true
