@@ -2,7 +2,8 @@
 
 By default a :class:`distributed.LocalCluster` sized to this machine — one single-threaded worker process per CPU
 this process may use (the compiled loop is single-threaded, so a worker per core keeps every core busy without
-oversubscribing it). ``scheduler='tcp://host:8786'`` joins any running cluster instead::
+oversubscribing it), listening on 127.0.0.1 only, on ports of its own (scheduler and dashboard: any free port,
+so sweeps on one machine do not collide). ``scheduler='tcp://host:8786'`` joins any running cluster instead::
 
     dask scheduler                                    # on one host
     dask worker tcp://host:8786 --nthreads 1 --nworkers auto   # on every host (ParaSync installed in its env)
@@ -29,7 +30,8 @@ def client(scheduler: str | None = None, workers: int | None = None) -> Iterator
             yield c
         return
     n = workers or default_workers()
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host='127.0.0.1',
+                      dashboard_address='127.0.0.1:0',
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as c:
         yield c
 
