@@ -11,6 +11,7 @@
     scenario: case1               # label reported in run_info; the report groups runs by it
     servo_period: 0.005           # s (001 Section 4.2: sampling time 0.005 s)
     duration: 40.0                # s (001 Section 4.2: execution time 40 s)
+    start: on_trajectory          # flying start: plant and controller histories on the motion | at_rest
     geometry:                     # Table 1 [m]
       L1: 0.181                   # active arm
       L2: 0.498                   # passive arm (forearm)
@@ -53,7 +54,6 @@ plant:
     coulomb_velocity: 0.05        # rad/s, smooth sign tanh(q̇ / v_s)
     command_delay: [0, 0, 0, 0]   # ticks; [0, 0, 1, 1] adds the CAN hop to the slave board's joints 3–4
     substeps: 2                   # RK4 steps per servo period
-    start: on_trajectory
     seed: 1
     engine: numba                 # the plant's kernels compiled (numpy: run by CPython; the same numbers, tested)
     safety:                       # the cabinet (README "Cabinet safety"), in rad at the arm

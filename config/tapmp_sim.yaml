@@ -7,6 +7,7 @@
     use_sim_time: true
     servo_period: 1.0e-4          # s, PMAC servo cycle (000 Section 6.1: 0.0001 s)
     duration: 2.5                 # s, one full circle at 0.4 Hz
+    start: on_trajectory          # flying start: plant and controller histories on the motion | at_rest
     trajectory:                   # 000 Section 5.2; start and B phase are not in the paper (README)
       center: [0.0, -0.01]        # m, (X, Z)
       radius: 0.01                # m
@@ -42,7 +43,6 @@ plant:
     encoder_lsb: 1.0e-7           # m, 100 nm grating (RGH22S30D61)
     noise_std: 2.0e-8             # m, encoder read noise before quantization
     command_delay: [1, 1, 1]      # servo periods of computation delay per motor (command k applied from t_(k+1))
-    start: on_trajectory          # on_trajectory | at_rest
     seed: 1
     engine: numba                 # the plant's kernels compiled (numpy: run by CPython; the same numbers, tested)
     safety:                       # the cabinet's supervision (README "Cabinet safety"); none trips in a healthy run

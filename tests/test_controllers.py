@@ -16,8 +16,9 @@ P = dict(IDENTIFIED)          # the controller's model: the identified parameter
 T3 = np.array([[1, -1, 0], [0, 1, -1], [-1, 0, 1]])          # e_s = T e in ring order (000 eq. 18, 001 eq. 12)
 
 
-def make(law, command_limit=math.inf, **gains):
-    values = {'law': law, 'servo_period': DT, 'model_form': 'eq13', 'command_limit': [command_limit] * 3,
+def make(law, command_limit=math.inf, start='at_rest', **gains):
+    """A controller of ``law`` on the identified model; from rest unless ``start`` says otherwise."""
+    values = {'law': law, 'servo_period': DT, 'model_form': 'eq13', 'command_limit': [command_limit] * 3, 'start': start,
               **{f'model.{k}': v for k, v in P.items()},
               **{f'gains.{law}.{k}': [float(x) for x in v] for k, v in gains.items()}}
     return Controller(setups.controller_from(Flat('controller', values)), 'numpy')

@@ -65,7 +65,7 @@ TAPMP_VARIANTS = {
                             'command_delay': 0}},
     'plant eq 13, controller exact': {'plant': {'model': 'eq13'}, 'controller': {'model_form': 'exact'}},
     'substeps 3, per-motor delays': {'plant': {'substeps': 3, 'command_delay': [3, 0, 1]}},
-    'at rest, other seed': {'plant': {'start': 'at_rest', 'seed': 7}},
+    'at rest, other seed': {'/**': {'start': 'at_rest'}, 'plant': {'seed': 7}},
     'DAC 12 bits': {'plant': {'dac': {'bits': 12}}},
     'saturated amplifier, κ 0.9, fatal trip, brake': {
         'plant': {'force_limit': [6.0] * 3, 'force_per_command_unit': 0.9}, '/**': {'duration': 0.2}},
@@ -102,8 +102,8 @@ PAR4_VARIANTS = {
     'CAN delay of the slave board': (['case1'], {'plant': {'command_delay': [0, 0, 1, 1]}}),
     '2 kg payload (case 2)': (['case2'], {}),
     'loss of efficiency (case 3)': (['case3'], {'/**': {'duration': 16.0}}),
-    'at rest, noisy encoders, DAC': (['case1'], {'plant': {'start': 'at_rest', 'noise_std': 2.0e-5,
-                                                         'dac': {'bits': 12, 'full_scale': 8.0}}}),
+    'at rest, noisy encoders, DAC': (['case1'], {'/**': {'start': 'at_rest'},
+                                                 'plant': {'noise_std': 2.0e-5, 'dac': {'bits': 12, 'full_scale': 8.0}}}),
 }
 
 

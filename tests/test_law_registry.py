@@ -72,7 +72,9 @@ def test_labels_and_the_eq_25_check_come_from_the_registry():
     assert {name: law.label for name, law in LAWS.items()} == {
         'pd': 'PD', 'spd': 'SPD', 'spd_tde': 'SPD–TDE', 'apd_dc': 'APD–DC', 'sc_dc': 'SC–DC', 'sc_tde': 'SC–TDE'}
     assert [n for n, law in LAWS.items() if law.time_delay] == ['spd_tde', 'sc_tde']
-    assert [n for n, law in LAWS.items() if law.needs_task] == ['apd_dc', 'sc_dc']
+    # the model-based laws read the task reference, and so do the time-delay laws (a flying start seeds their
+    # τ history with the nominal model's command)
+    assert [n for n, law in LAWS.items() if law.needs_task] == ['spd_tde', 'apd_dc', 'sc_dc', 'sc_tde']
 
 
 def test_the_new_law_is_reported_with_its_label_from_its_bag(pd_tde, tmp_path):

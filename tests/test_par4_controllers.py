@@ -19,12 +19,16 @@ KP, KD = np.array([55, 55, 53.5, 40.0]), np.array([0.5, 0.5, 0.45, 0.25])
 T = np.array([[1, -1, 0, 0], [0, 1, -1, 0], [0, 0, 1, -1], [-1, 0, 0, 1.0]])   # eq. 12
 
 
-def controller(law):
-    return Controller(load_run([BASE, str(CONFIG / 'laws' / f'{law}.yaml')]).controller, 'numpy')
+def controller(law, start='at_rest'):
+    """The configured ``law``, from rest unless ``start`` says otherwise (the hand computations of the first tick
+    below are those of a start from rest)."""
+    setup = load_run([BASE, str(CONFIG / 'laws' / f'{law}.yaml')]).controller
+    return Controller(dataclasses.replace(setup, start=start), 'numpy')
 
 
 def ref(q, qd=(0, 0, 0, 0), qdd=(0, 0, 0, 0)):
-    return Reference(np.array(q, float), np.array(qd, float), np.array(qdd, float))
+    z = np.zeros(4)
+    return Reference(np.array(q, float), np.array(qd, float), np.array(qdd, float), z, z, z)
 
 
 def test_pd_two_ticks():

@@ -33,6 +33,9 @@ SHARED = Declarations.of([
           '(parasync_core.platforms: built in, or a package\'s entry point parasync.platforms)'),
     Param('scenario', 'string', '', '', 'label of the run (e.g. the case study), reported in run_info; the '
           'report groups runs by it'),
+    Param('start', 'string', 'on_trajectory', '', 'how the run starts: on the trajectory with its velocity (a '
+          'flying start: the controller\'s histories start consistent with that motion), or at rest at its first '
+          'pose (every history empty)', choices=('on_trajectory', 'at_rest')),
     Param('graph.recorder', 'bool', True, '', 'a recorder is part of the graph (publishers wait for it)'),
     Param('graph.peers', 'string_array', ('controller', 'trajectory'), '', 'nodes the plant waits for before tick 0',
           choices=('controller', 'trajectory', 'recorder')),
@@ -61,8 +64,6 @@ ENGINE = Param('engine', 'string', 'numpy', '', 'per-tick computation: numpy (th
 PLANT = Declarations.of([
     ENGINE,
     Param('seed', 'integer', 0, '', 'seed of the plant noise generator', low=0, high=2 ** 31 - 1),
-    Param('start', 'string', 'on_trajectory', '', 'initial state: on the trajectory with its velocity, or at rest at '
-          'its first pose', choices=('on_trajectory', 'at_rest')),
     Param('substeps', 'integer', 1, '', 'RK4 steps per servo period', low=1, high=1000),
     Param('viscous', 'double_array', 0.0, 'effort·s/q', 'viscous friction c_v of each joint', low=0.0, size=JOINTS),
     Param('coulomb', 'double_array', 0.0, 'effort', 'Coulomb friction F_c of each joint (smooth sign)', low=0.0,
@@ -233,7 +234,8 @@ def plant_from(flat: Flat) -> PlantSetup:
     body, gain, limit, ratio, lsb = platform.plant_body(r)
     n = platform.n_joints
     params = plant_params(body, r('servo_period'), r('substeps'), r('command_delay'), gain, limit, ratio,
-                          r('viscous'), r('coulomb'), r('coulomb_velocity'), lsb, r('noise_std'))
+                          r('viscous'), r('coulomb'), r('coulomb_velocity'), lsb, r('noise_std'),
+                          r('start') == 'on_trajectory')
     path = platform.path(r)
     platform.check_path(r, path)
     setup = PlantSetup(platform, params, safety_from(r, n), path, r('seed'), r('start'), r('duration'),
@@ -283,6 +285,7 @@ class ControllerSetup:
     servo_period: float
     engine: str = 'numpy'
     tde_condition: float | None = None     # 001 eq. 25's worst ‖I − M⁻¹M̄‖₂ along the path (TDE laws)
+    start: str = 'on_trajectory'           # the run's start (shared key): a flying start seeds the histories
 
     def with_gains(self, values: dict) -> 'ControllerSetup':
         """The same controller with other gains of its law (the eq. 25 check is the caller's)."""
@@ -323,7 +326,7 @@ def controller_from(flat: Flat) -> ControllerSetup:
     platform.check_path(r, path)
     tde = check_tde(r, law, values, model, platform, path) if law.time_delay else None
     setup = ControllerSetup(platform, law, values, law.gains_of(values, r('command_limit')), model,
-                            r('servo_period'), r('engine'), tde)
+                            r('servo_period'), r('engine'), tde, r('start'))
     r.check_unknown()
     return setup
 
@@ -352,6 +355,9 @@ def load_run(paths: list[str | Path | Overlay]) -> RunConfig:
         if setup.servo_period != plant.servo_period:
             raise ConfigError(f"{flats[node].where('servo_period')}: {setup.servo_period} differs from the plant's "
                               f"servo period {plant.servo_period}")
+    if ctrl.start != plant.start:
+        raise ConfigError(f"{flats['controller'].where('start')}: {ctrl.start} differs from the plant's start "
+                          f"{plant.start} (set it once, in the shared /** section)")
     if ref.duration != plant.duration or ref.trajectory != plant.trajectory:
         raise ConfigError(f"{flats['trajectory'].where('duration')}: the trajectory node's duration/trajectory "
                           "differ from the plant's (set them once, in the shared /** section)")

@@ -26,10 +26,12 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from parasync_core import topics
+from parasync_core.control.controller import Reference
 from parasync_core.refbuffer import ReferenceBuffer
 from parasync_core.servo_stats import ServoStats
 from parasync_core.setups import plant_from
 from parasync_core.sim.plant import NoiseStream
+from parasync_core.sim.reference import reading_before
 from parasync_core.sim.runner import noise_width
 from parasync_core.sim.servo import Rig
 from parasync_ros import graph, params, wire
@@ -95,14 +97,21 @@ class PlantNode(graph.GraphNode):
                 self.cabinet.trigger(fault, k)
         self.requests.clear()
 
-    def reference_q(self, k: int, wait: bool) -> np.ndarray | None:
+    def reference(self, k: int, wait: bool) -> Reference | None:
         """The joint reference of tick k for the following-error check (lock-step waits for it)."""
         if wait:
             self.spin_until(lambda: self.references.get(k, need_task=False) is not None,
                             f'the reference for tick {k}')
         ref = self.references.get(k, need_task=False)
         self.references.release_before(k)
-        return None if ref is None else ref.q
+        return ref
+
+    def reading_before_start(self, q: np.ndarray, ref: Reference | None) -> np.ndarray | None:
+        """The reading a flying start implies one period before tick 0 (so tick 0's velocity is that of the
+        motion, as the controller's differentiator starts; ``parasync_core.control.controller``), else None."""
+        if ref is None or self.setup.start != 'on_trajectory':
+            return None
+        return np.array([reading_before(a, v, acc, self.ts) for a, v, acc in zip(q, ref.qd, ref.qdd)])
 
     def publish_tick(self, k: int, q: np.ndarray, q_prev: np.ndarray | None) -> None:
         stamp = time_msg(k * self.tick_ns)
@@ -172,7 +181,10 @@ class PlantNode(graph.GraphNode):
 
     def step(self, k: int, q_prev: np.ndarray | None, realtime: bool) -> np.ndarray:
         self.apply_requests(k)
-        q = self.rig.sense(k, *self.normals(), self.reference_q(k, not realtime))
+        ref = self.reference(k, not realtime)
+        q = self.rig.sense(k, *self.normals(), None if ref is None else ref.q)
+        if k == 0:
+            q_prev = self.reading_before_start(q, ref)
         if not realtime or k % self.g.publish_every == 0:
             self.publish_tick(k, q, q_prev)
         u = self.command_realtime(k) if realtime and k > 0 else self.command_lockstep(k)

@@ -47,7 +47,16 @@ def time_delay(g, model, cs, ref, q, u) -> None:
     difference (q_k − 2 q_(k−1) + q_(k−2)) / Ts². Eq. 23 as printed multiplies the TDE term by M̄ a second time;
     eq. 19 and 22 (τ = M̄ u + N̂) show that is a typo, and this follows eq. 19/22. With the feedback gains set to
     M̄ K_P*, M̄ K_D*, this compensation completes SPD–TDE: τ = M̄ (q̈_d + K_D* Ė + K_P* E) + N̂.
+
+    001 does not say what τ_(t−L) is on the first tick. From rest it is 0 (nothing was commanded). On a flying
+    start (``cs.counters[2]``, :mod:`.controller`) it is the command that holds the controller's nominal model on
+    the reference: the platform's u_d = J⁻ᵀ(x)(M(x) ẍ_d + C(x, ẋ) ẋ_d + G(x)) at the first reading (the
+    ``dynamics_compensation`` slot; it reads the task reference, so these laws need it). N̂ then starts at the
+    model's estimate of what gravity and the motion need instead of 0; friction and the model's errors are left
+    for the estimation to pick up, from tick 1 on.
     """
+    if cs.counters[2] == 1:
+        dynamics_compensation(model, cs, q, ref, cs.u_prev)
     for i in range(len(u)):
         u[i] = u[i] + (g.M_bar[i] * ref.qdd[i] + cs.u_prev[i] - g.M_bar[i] * cs.qdd[i])
 

@@ -5,6 +5,16 @@
 struct of buffers (:func:`new_state`), kept apart — as Drake keeps state in a Context — so retuning replaces the
 gains and leaves the state alone. The per-tick arithmetic is the kernel :func:`control_step`, run by either
 engine (:mod:`parasync_core.kernels`); the same object serves the rclpy controller node and the in-process runner.
+
+**Start-up.** A run starts ``at_rest`` (the rig switched on standing still: every history empty, the
+differentiator from rest, as before any motion) or ``on_trajectory`` (a flying start: the rig is already moving
+along the reference at t_0). What the controller may use for a flying start is what a real cabinet has at that
+moment: the reference of tick 0 (q_d, q̇_d, q̈_d and, for the laws that read it, the task reference), its own
+first reading q_0, and its own nominal model — never the plant's true state. From these
+:func:`start_history` puts the encoder history where a rig that has followed the reference's motion would have
+left it, so the first backward differences are those of the steady motion, not a jump from rest; a time-delay
+law's τ history starts at the nominal model's command (:func:`.compensation.time_delay`). ∫c dt starts at 0 in
+both cases (no reading tells what it had accumulated).
 """
 from __future__ import annotations
 
@@ -13,6 +23,7 @@ import numpy as np
 
 from ..kernels import clip, kernel
 from ..structs import Struct
+from ..sim.reference import reading_before
 from ..sim.slots import compensate, feedback, shape
 
 
@@ -34,10 +45,10 @@ def law_gains(shaper: Struct, feedback: Struct, compensation: Struct, limit) -> 
                   limit=np.asarray(limit, dtype=float))
 
 
-def new_state(n: int, m: int, workspace: int) -> Struct:
-    """A controller that has seen no encoder sample yet:
+def new_state(n: int, m: int, workspace: int, flying: bool = False) -> Struct:
+    """A controller that has seen no encoder sample yet (``flying``: its first tick is a flying start, module doc):
 
-    counters     (encoder samples seen, capped at 2; forward-kinematics warm start valid)
+    counters     (encoder samples seen, capped at 2; forward-kinematics warm start valid; flying start pending)
     q_prev       q_(k−1);  q_prev2: q_(k−2)
     qd, qdd      this tick's backward differences q̇_k, q̈_k (the latter centred one tick back, t − Ts)
     integral     ∫ c dt (the coupling shaper);  u_prev: the previous command after the output limit
@@ -45,7 +56,7 @@ def new_state(n: int, m: int, workspace: int) -> Struct:
     pose         (m,) the pose the last forward kinematics found (its next warm start);  ws: platform scratch
     """
     z = np.zeros(n)
-    return Struct('ControllerState', counters=np.zeros(2, dtype=np.int64), q_prev=z, q_prev2=z, qd=z, qdd=z,
+    return Struct('ControllerState', counters=np.array([0, 0, int(flying)], dtype=np.int64), q_prev=z, q_prev2=z, qd=z, qdd=z,
                   integral=z, u_prev=z, e=z, ed=z, E=z, Ed=z, c=z, comp=z, pose=np.zeros(m),
                   ws=np.zeros(max(workspace, 1)))
 
@@ -71,9 +82,24 @@ def backward_difference(cs, q, dt: float) -> None:
 
 
 @kernel
+def start_history(cs, q, ref, dt: float) -> None:
+    """Flying start (module doc): the two readings before the first, q_(−j) = q_0 − j Ts q̇_d + ½ (j Ts)² q̈_d
+    (j = 1, 2; the reference's Taylor polynomial at t_0 through the first reading). The backward differences of
+    tick 0 are then q̇_0 = q̇_d − ½ Ts q̈_d and q̈_0 = q̈_d: what the differentiator shows on a steady motion of
+    that acceleration (its half-period lag included), as on every later tick."""
+    for i in range(len(q)):
+        cs.q_prev[i] = reading_before(q[i], ref.qd[i], ref.qdd[i], dt)
+        cs.q_prev2[i] = reading_before(q[i], ref.qd[i], ref.qdd[i], 2.0 * dt)
+    cs.counters[0] = 2
+
+
+@kernel
 def control_step(cs, g, model, ref, q, dt: float, u) -> None:
     """u ← clip(feedback(shape(e, ė)) + compensation, ±limit) for the encoder reading ``q`` of this tick and its
-    reference row ``ref``; e = q_d − q (000 eq. 15), ė = q̇_d − q̇."""
+    reference row ``ref``; e = q_d − q (000 eq. 15), ė = q̇_d − q̇. A pending flying start seeds the histories
+    first (:func:`start_history`; the compensation reads ``cs.counters[2]`` for its own)."""
+    if cs.counters[0] == 0 and cs.counters[2] == 1:
+        start_history(cs, q, ref, dt)
     backward_difference(cs, q, dt)
     for i in range(len(q)):
         cs.e[i] = ref.q[i] - q[i]
@@ -84,6 +110,7 @@ def control_step(cs, g, model, ref, q, dt: float, u) -> None:
     for i in range(len(q)):
         u[i] = clip(u[i], -g.limit[i], g.limit[i])
         cs.u_prev[i] = u[i]
+    cs.counters[2] = 0
 
 
 @kernel
@@ -102,9 +129,10 @@ class Controller:
         self.needs_task = setup.law.needs_task
         self.n, self.m = setup.n_joints, setup.task_dims
         self.platform = setup.platform
+        self.flying = setup.start == 'on_trajectory'
         self.k = kernels.build(self.engine, {'control': control_entry}, setup.law.slots(setup.platform),
                                f'{setup.platform.name}_{self.name}')['control']
-        self.struct = new_state(self.n, self.m, self.platform.workspace)
+        self.struct = new_state(self.n, self.m, self.platform.workspace, self.flying)
         self.ref = new_reference_row(self.n, self.m)
         self._use(setup)
 
@@ -127,7 +155,7 @@ class Controller:
         return self.state.u_prev.copy() if self.state.counters[0] else None
 
     def reset(self) -> None:
-        self.struct.buffer[...] = new_state(self.n, self.m, self.platform.workspace).buffer
+        self.struct.buffer[...] = new_state(self.n, self.m, self.platform.workspace, self.flying).buffer
 
     def retune(self, new: 'Controller') -> None:
         """Take over the gains of ``new`` (same law) and keep this controller's state: the encoder history, the
@@ -139,7 +167,7 @@ class Controller:
 
     def step(self, q, ref: Reference, dt: float) -> np.ndarray:
         if self.needs_task and (ref.xd is None or ref.xdd is None):
-            raise ValueError('dynamics compensation needs the task-space reference (ẋ_d, ẍ_d)')
+            raise ValueError(f'{self.name} needs the task-space reference (ẋ_d, ẍ_d)')
         row = self.ref.view
         for name in ('q', 'qd', 'qdd', 'x', 'xd', 'xdd'):
             value = getattr(ref, name)

@@ -47,8 +47,9 @@ class Law:
 
     @property
     def needs_task(self) -> bool:
-        """Model-based dynamics compensation needs the task-space reference (ẋ_d, ẍ_d)."""
-        return self.compensation == 'dynamics'
+        """Model-based dynamics compensation needs the task-space reference (ẋ_d, ẍ_d), and so does time-delay
+        estimation, whose τ history a flying start seeds with the model's command (:mod:`.compensation`)."""
+        return self.compensation in ('dynamics', 'time_delay')
 
     @property
     def time_delay(self) -> bool:

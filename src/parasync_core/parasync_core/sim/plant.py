@@ -5,10 +5,11 @@ One servo tick k (period Ts), for every platform:
 1. :func:`measure`: the encoders report q_k = LSB · rint((IK(x(t_k)) + σ z_k) / LSB) (z_k standard normal; σ = 0:
    no noise; LSB = 0: ideal encoder);
 2. the controller answers with command u_k (command units);
-3. :func:`transition`: joint i's amplifier gets the command of d_i ticks ago (computation / transport delay,
-   zero before the first command arrives), :func:`~parasync_core.sim.actuation.amplifier` turns it into an effort,
-   the cabinet's :class:`Drive` scales it (efficiency α, 001 eq. 9), zeroes it (disabled amplifiers, coasting or
-   braking) or adds an external load, and RK4 integrates the platform's equations of motion (the ``derivative``
+3. :func:`transition`: joint i's amplifier gets the command of d_i ticks ago (computation / transport delay;
+   before the first command zero from rest, the first command itself on a flying start),
+   :func:`~parasync_core.sim.actuation.amplifier` turns it into an effort, the cabinet's :class:`Drive` scales
+   it (efficiency α, 001 eq. 9), zeroes it (disabled amplifiers, coasting or braking) or adds an external load,
+   and RK4 integrates the platform's equations of motion (the ``derivative``
    slot) over [t_k, t_(k+1)] in ``substeps`` equal steps with the efforts held (zero-order hold). A state that
    is no longer finite (a diverged run) stays as it is; the analysis flags it.
 
@@ -28,7 +29,7 @@ from .slots import joint_positions
 
 
 def plant_params(body: Struct, servo_period: float, substeps: int, delay, gain, limit, ratio, viscous, coulomb,
-                 coulomb_velocity: float, lsb: float, noise_std: float) -> Struct:
+                 coulomb_velocity: float, lsb: float, noise_std: float, flying: bool = False) -> Struct:
     """What the kernels read of a plant (SI; vectors one value per joint):
 
     body              the platform's rigid body and geometry (its own struct)
@@ -38,6 +39,9 @@ def plant_params(body: Struct, servo_period: float, substeps: int, delay, gain, 
     ratio             gear ratio r (effort at the joint per effort at the motor; 1: direct drive)
     viscous, coulomb  c_v [N·s/m or N·m·s/rad], F_c [N or N·m];  coulomb_velocity: v_s [m/s or rad/s]
     lsb, noise_std    encoder resolution at the joint (0: ideal) and σ of the noise before quantization
+    flying            a flying start (``start: on_trajectory``): the delay line holds the first command for the
+                      ticks before t_0 (the rig was being driven along the trajectory; the first command is the best
+                      stand-in for the ones nobody computed), instead of zeros (a rig switched on at rest)
     """
     delay = np.asarray(delay, dtype=np.int64)
     if np.any(delay < 0) or np.any(delay > MAX_DELAY):
@@ -46,7 +50,7 @@ def plant_params(body: Struct, servo_period: float, substeps: int, delay, gain, 
     return Struct('PlantParams', body=body, servo_period=float(servo_period), substeps=int(substeps),
                   delay=delay, gain=f8(gain), limit=f8(limit), ratio=f8(ratio),
                   viscous=f8(viscous), coulomb=f8(coulomb), coulomb_velocity=float(coulomb_velocity),
-                  lsb=float(lsb), noise_std=float(noise_std))
+                  lsb=float(lsb), noise_std=float(noise_std), flying=bool(flying))
 
 
 def new_drive(n: int) -> Struct:
@@ -91,8 +95,10 @@ def transition(ps, p, u, drive) -> None:
     n = len(u)
     depth = ps.hist.shape[0]
     head = ps.counters[0]
-    for i in range(n):
-        ps.hist[head, i] = u[i]
+    rows = depth if p.flying and ps.counters[1] == 0 else 1
+    for r in range(rows):
+        for i in range(n):
+            ps.hist[(head + r) % depth, i] = u[i]
     enabled = drive.flags[0] != 0.0
     braking = drive.flags[1] != 0.0
     for i in range(n):

@@ -24,6 +24,13 @@ class Reference(NamedTuple):
 
 
 @kernel
+def reading_before(q: float, qd: float, qdd: float, t: float) -> float:
+    """q − t q̇ + ½ t² q̈: where a joint at ``q`` moving with q̇, q̈ was ``t`` seconds earlier (second-order
+    Taylor polynomial; what a flying start assumes of the readings before the first)."""
+    return q - t * qd + 0.5 * (t * t) * qdd
+
+
+@kernel
 def fill(tp, geometry, servo_period: float, ref, ws) -> None:
     """Every row of ``ref``: t_k = k Ts, the path at t_k and its joint motion with the nominal geometry."""
     for k in range(ref.t.shape[0]):
