@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from parasync_core.params.reader import ConfigError
 from parasync_core.setups import load_run
 from parasync_core.sim import runner
 from parasync_core.sim.cabinet import Cabinet, Fault, SafetyParams, cabinet_params, dac
@@ -119,6 +120,23 @@ def test_dac_saturates_and_quantizes_16_bit():
     cp = cabinet_params(SafetyParams.off(3, dac_bits=16, dac_full_scale=10.0), 3, TS, 0.0).view
     np.testing.assert_allclose([dac(x, cp) for x in [0.3 * lsb, 0.6 * lsb, 20.0, -20.0]],
                                [0.0, lsb, 10.0 - lsb, -10.0])
+
+
+def test_an_infinite_full_scale_switches_the_dac_clamp_off(tmp_path):
+    """dac.full_scale: .inf from a parameter file: no DAC at all, the command reaches the amplifier unclipped (the
+    amplifier's own force_limit is the next saturation); a finite one clips it; a DAC with bits over ±∞ has no
+    LSB and is refused naming the key."""
+    cfg, _ = short('plant: {ros__parameters: {dac: {full_scale: .inf}}}\n', tmp_path, duration=1e-4)
+    assert cfg.plant.safety.dac_full_scale == float('inf')
+    cp = cabinet_params(cfg.plant.safety, 3, TS, 1e-7).view
+    assert cp.dac_mode == 0 and [dac(x, cp) for x in (1e4, -1e9)] == [1e4, -1e9]
+    clipped = cabinet_params(load_run([str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml')])
+                             .plant.safety, 3, TS, 1e-7).view
+    assert [dac(x, clipped) for x in (1e4, -1e9)] == [300.0, -300.0]         # config/tapmp_sim.yaml: 300 N
+    with pytest.raises(ConfigError, match=r'plant\.dac\.full_scale: expected a finite full scale for a 16-bit DAC'):
+        short('plant: {ros__parameters: {dac: {full_scale: .inf, bits: 16}}}\n', tmp_path, duration=1e-4)
+    with pytest.raises(ValueError, match='needs a finite full scale'):
+        cabinet_params(SafetyParams.off(3, dac_bits=16), 3, TS, 0.0)
 
 
 def short(overlay_text, tmp_path, duration=0.3, extra=()):

@@ -89,8 +89,10 @@ PLANT = Declarations.of([
     Param('safety.disabled', 'string', 'coast', '', 'what disabled amplifiers do', choices=('coast', 'brake')),
     Param('safety.brake_damping', 'double_array', 0.0, 'effort·s/q', 'dynamic braking per joint', low=0.0,
           size=JOINTS),
-    Param('dac.bits', 'integer', 0, '', 'DAC resolution over ±full_scale (0: no quantization)', low=0, high=32),
-    Param('dac.full_scale', 'double', math.inf, 'u', 'DAC full scale', low=0.0, open_low=True, finite=False),
+    Param('dac.bits', 'integer', 0, '', 'DAC resolution over ±full_scale (0: no quantization; > 0 needs a finite '
+          'full_scale)', low=0, high=32),
+    Param('dac.full_scale', 'double', math.inf, 'u', 'DAC full scale: commands saturate at ±full_scale; .inf switches '
+          'the clamp off (no DAC between controller and amplifiers)', low=0.0, open_low=True, finite=False),
     Param('faults.names', 'string_array', (), '', f'the scheduled or requestable faults, at most {MAX_FAULTS}, each '
           'described under faults.<name> (names: letters, digits, _; they name its service)', name_pattern=ROS_NAME),
     Param('faults.<name>.kind', 'string', None, '', 'what the fault does', choices=FAULT_KINDS),
@@ -226,6 +228,8 @@ def safety_from(r: Reader, n: int) -> SafetyParams:
         faults=faults_from(r, n))
     r.require('safety.soft_max', all(a < b for a, b in zip(p.soft_min, p.soft_max)), 'soft_max > soft_min',
               list(p.soft_max))
+    r.require('dac.full_scale', p.dac_bits == 0 or math.isfinite(p.dac_full_scale),
+              f'a finite full scale for a {p.dac_bits}-bit DAC (.inf: no DAC, with dac.bits 0)', p.dac_full_scale)
     return p
 
 

@@ -94,9 +94,12 @@ def tick_of(t: float, servo_period: float) -> int:
 
 
 def dac_params(bits: int, full_scale: float) -> tuple[int, float, float, float]:
-    """(mode, LSB, lowest code, highest code) of a DAC with ``bits`` over ±``full_scale``; mode 0: none,
-    1: saturation, 2: saturation + quantization."""
-    if bits > 0 and math.isfinite(full_scale):
+    """(mode, LSB, lowest code, highest code) of a DAC with ``bits`` over ±``full_scale``; mode 0: none (an infinite
+    full scale: the clamp switched off), 1: saturation, 2: saturation + quantization. Codes over an infinite range
+    have no LSB: ``bits`` > 0 needs a finite full scale."""
+    if bits > 0 and not math.isfinite(full_scale):
+        raise ValueError(f'a {bits}-bit DAC needs a finite full scale, got {full_scale}')
+    if bits > 0:
         return 2, full_scale / 2 ** (bits - 1), -2.0 ** (bits - 1), 2.0 ** (bits - 1) - 1.0
     return (1 if math.isfinite(full_scale) else 0), 0.0, 0.0, 0.0
 
