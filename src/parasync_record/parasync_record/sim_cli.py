@@ -73,7 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     law = cfg.controller.law.name
     if a.check:
         print(f'parasync-sim: {len(a.configs)} file(s) OK: {cfg.plant.platform.name}, law {law}, '
-              f'{cfg.plant.ticks} ticks')
+              f'{cfg.plant.ticks} ticks{cfg.tde_note()}')
         return 0
     t0 = time.perf_counter()
     ts = runner.run(cfg, engine=a.engine)
