@@ -18,7 +18,8 @@ T3 = np.array([[1, -1, 0], [0, 1, -1], [-1, 0, 1]])          # e_s = T e in ring
 
 def make(law, command_limit=math.inf, start='at_rest', **gains):
     """A controller of ``law`` on the identified model; from rest unless ``start`` says otherwise."""
-    values = {'law': law, 'servo_period': DT, 'model_form': 'eq13', 'command_limit': [command_limit] * 3, 'start': start,
+    values = {'law': law, 'servo_period': DT, 'model_form': 'eq13', 'command_limit': [command_limit] * 3,
+              'start': start,
               **{f'model.{k}': v for k, v in P.items()},
               **{f'gains.{law}.{k}': [float(x) for x in v] for k, v in gains.items()}}
     return Controller(setups.controller_from(Flat('controller', values)), 'numpy')

@@ -102,8 +102,8 @@ PAR4_VARIANTS = {
     'CAN delay of the slave board': (['case1'], {'plant': {'command_delay': [0, 0, 1, 1]}}),
     '2 kg payload (case 2)': (['case2'], {}),
     'loss of efficiency (case 3)': (['case3'], {'/**': {'duration': 16.0}}),
-    'at rest, noisy encoders, DAC': (['case1'], {'/**': {'start': 'at_rest'},
-                                                 'plant': {'noise_std': 2.0e-5, 'dac': {'bits': 12, 'full_scale': 8.0}}}),
+    'at rest, noisy encoders, DAC': (['case1'], {'/**': {'start': 'at_rest'}, 'plant': {
+        'noise_std': 2.0e-5, 'dac': {'bits': 12, 'full_scale': 8.0}}}),
 }
 
 

@@ -116,5 +116,6 @@ def test_the_start_is_one_shared_key_plant_and_controller_agree_on(tmp_path):
     bad = overlay(tmp_path, 'bad', {'plant': {'start': 'at_rest'}})
     with pytest.raises(ConfigError, match='differs from the plant'):
         load_run(TAPMP + [str(CONFIG / 'laws' / 'sc_dc.yaml'), bad])
-    cfg = load_run(TAPMP + [str(CONFIG / 'laws' / 'sc_dc.yaml'), overlay(tmp_path, 'ok', {'/**': {'start': 'at_rest'}})])
+    at_rest = overlay(tmp_path, 'ok', {'/**': {'start': 'at_rest'}})
+    cfg = load_run(TAPMP + [str(CONFIG / 'laws' / 'sc_dc.yaml'), at_rest])
     assert cfg.plant.start == cfg.controller.start == 'at_rest' and not cfg.plant.params.flying

@@ -56,8 +56,8 @@ def new_state(n: int, m: int, workspace: int, flying: bool = False) -> Struct:
     pose         (m,) the pose the last forward kinematics found (its next warm start);  ws: platform scratch
     """
     z = np.zeros(n)
-    return Struct('ControllerState', counters=np.array([0, 0, int(flying)], dtype=np.int64), q_prev=z, q_prev2=z, qd=z, qdd=z,
-                  integral=z, u_prev=z, e=z, ed=z, E=z, Ed=z, c=z, comp=z, pose=np.zeros(m),
+    return Struct('ControllerState', counters=np.array([0, 0, int(flying)], dtype=np.int64), q_prev=z, q_prev2=z,
+                  qd=z, qdd=z, integral=z, u_prev=z, e=z, ed=z, E=z, Ed=z, c=z, comp=z, pose=np.zeros(m),
                   ws=np.zeros(max(workspace, 1)))
 
 
