@@ -11,6 +11,7 @@ from mcap_ros2.decoder import DecoderFactory
 
 from parasync_core import metrics, platforms, topics
 from parasync_core.sim import runner
+from parasync_core.sim.reference import reading_before
 from parasync_record import analysis, bag_reader
 
 import graph_runs as gr
@@ -56,6 +57,21 @@ def test_recorded_counts_equal_the_published_counts(graph_run):
     assert counts[topics.JOINT_STATES] == 1501 and counts[topics.JOINT_COMMANDS] == 1500
     assert counts[topics.CLOCK] == 1500 // 100 + 1          # every graph.clock_every = 100 ticks, plus tick N
     assert not bag_reader.inspect(bag).truncated
+
+
+def test_joint_states_velocity_is_the_backward_difference_and_starts_on_the_motion(graph_run):
+    """/joint_states' velocity: (q_k − q_(k−1)) / Ts, and on tick 0 of a flying start the difference to the reading
+    the reference's motion implies one period before (sim/reference.py: reading_before), as the controller's."""
+    bag, cfgs, _ = graph_run
+    r = runner.run_files(cfgs)
+    ts = r.meta['servo_period']
+    states = [msg for _, _, _, msg in bag_reader.read_messages(bag, topics=[topics.JOINT_STATES])]
+    q = np.array([m.position for m in states])
+    v = np.array([m.velocity for m in states])
+    before = np.array([reading_before(*z, ts) for z in zip(q[0], r.qd_ref[0], r.qdd_ref[0])])
+    np.testing.assert_array_equal(v[0], (q[0] - before) / ts)
+    np.testing.assert_allclose(v[0], r.qd_ref[0] - 0.5 * ts * r.qdd_ref[0], rtol=0, atol=5e-4)   # 1 LSB / Ts
+    np.testing.assert_array_equal(v[1:], (q[1:] - q[:-1]) / ts)
 
 
 def test_bag_decodes_with_mcap_ros2_and_with_rclpy_serialization(graph_run):
