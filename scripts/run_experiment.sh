@@ -53,7 +53,7 @@ try:
 except (ConfigError, OSError) as exc:
     sys.exit(f"[run] configuration error: {exc}")
 print(f"[run] {len(sys.argv) - 1} file(s) OK: {cfg.plant.platform.name}, law {cfg.controller.law.name}, "
-      f"{cfg.plant.ticks} ticks{cfg.tde_note()}", file=sys.stderr)
+      f"{cfg.plant.ticks} ticks", file=sys.stderr)
 cpus = sorted(os.sched_getaffinity(0))
 print(g.deployment, g.cpu_affinity, cpus[0], ",".join(map(str, cpus[1:])) or "-")' "${configs[@]}")
 [ -n "${deployment:-}" ] || { echo "[run] configuration refused, nothing started" >&2; exit 2; }

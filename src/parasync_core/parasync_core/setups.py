@@ -15,7 +15,6 @@ from typing import Any
 from . import platforms
 from .control.compensation import tde_condition
 from .control.laws import LAWS, Law
-from .control.stability import run_radius
 from .kernels import ENGINES
 from .params.declare import JOINTS, Declarations, Param
 from .params.reader import ConfigError, Flat, Overlay, Reader, load_param_files
@@ -346,15 +345,6 @@ class RunConfig:
     controller: ControllerSetup
     reference: ReferenceSetup
     sources: tuple[str, ...]
-    tde_radius: float | None = None        # ρ of the sampled time-delay loop (TDE laws; < 1: stable)
-
-    def tde_note(self) -> str:
-        """What the discrete-time check of a time-delay law says (:mod:`.control.stability`), for the run scripts'
-        one-line summaries ('' for other laws)."""
-        if self.tde_radius is None:
-            return ''
-        verdict = 'stable' if self.tde_radius < 1.0 else "unstable as linearized: README 'Hazard'"
-        return f', sampled time-delay loop ρ = {self.tde_radius:.4f} ({verdict})'
 
 
 def load_run(paths: list[str | Path | Overlay]) -> RunConfig:
@@ -375,5 +365,4 @@ def load_run(paths: list[str | Path | Overlay]) -> RunConfig:
     if ref.duration != plant.duration or ref.trajectory != plant.trajectory:
         raise ConfigError(f"{flats['trajectory'].where('duration')}: the trajectory node's duration/trajectory "
                           "differ from the plant's (set them once, in the shared /** section)")
-    rho = run_radius(plant, ctrl) if ctrl.law.time_delay else None
-    return RunConfig(plant, ctrl, ref, tuple(str(p) for p in paths), rho)
+    return RunConfig(plant, ctrl, ref, tuple(str(p) for p in paths))

@@ -6,7 +6,9 @@
 Statistics in the layout of the platform's paper (000: STD and MAE in µm; 001: RMSE in degrees). ``--bag`` writes
 the run as a bag with the node graph's topics, so that ``parasync-analyze`` evaluates in-process and graph runs
 the same way. ``--check`` validates every node's section, the recorder's and the ``graph.*`` keys included: what
-it accepts, the nodes accept. ``--save`` and ``--bag`` must name new files: they are checked before the
+it accepts, the nodes accept; it also prints the spectral radius of the run's linearized sampled loop
+(:mod:`parasync_core.loop`: the configured delays, L = Ts of a time-delay law, the zero-order hold — what eq. 25
+of 001 cannot see), and the verdict, without refusing anything. ``--save`` and ``--bag`` must name new files: they are checked before the
 simulation starts (exit 2 naming the path), and nothing is ever overwritten. Exit status 4: the run completed but
 the cabinet disabled the amplifiers (its first stop is printed).
 """
@@ -18,7 +20,7 @@ import time
 
 import numpy as np
 
-from parasync_core import metrics
+from parasync_core import loop, metrics
 from parasync_core.params.reader import ConfigError
 from parasync_core.sim import runner
 from parasync_core.sim.cabinet import EXIT_CABINET_STOPPED, first_stop
@@ -72,8 +74,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     law = cfg.controller.law.name
     if a.check:
+        rho = loop.linearize(cfg).spectral_radius
         print(f'parasync-sim: {len(a.configs)} file(s) OK: {cfg.plant.platform.name}, law {law}, '
-              f'{cfg.plant.ticks} ticks{cfg.tde_note()}')
+              f'{cfg.plant.ticks} ticks; sampled loop ρ = {rho:.4f} ({"stable" if rho < 1.0 else "UNSTABLE"} '
+              'as linearized at the first pose)')
         return 0
     t0 = time.perf_counter()
     ts = runner.run(cfg, engine=a.engine)
