@@ -17,7 +17,9 @@ from parasync_core.sim.cabinet import EXIT_CABINET_STOPPED, first_stop
 from parasync_record import bag_reader
 
 TRIPS = [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'pd.yaml')]   # no gravity compensation: it sags
-STOP = 'amplifiers disabled at tick 240 (t = 0.0240 s): fatal_following_error, motor 3'
+# the flying start (differentiator on the motion, the delay line holding PD's first command) reaches the fatal
+# following error one tick later than empty histories did (tick 240)
+STOP = 'amplifiers disabled at tick 241 (t = 0.0241 s): fatal_following_error, motor 3'
 
 
 def test_the_first_stop_is_described_in_one_line():
