@@ -9,9 +9,9 @@ One servo tick k (period Ts), for every platform:
    before the first command zero from rest, the first command itself on a flying start),
    :func:`~parasync_core.sim.actuation.amplifier` turns it into an effort, the cabinet's :class:`Drive` scales
    it (efficiency α, 001 eq. 9), zeroes it (disabled amplifiers, coasting or braking) or adds an external load,
-   and RK4 integrates the platform's equations of motion (the ``derivative``
-   slot) over [t_k, t_(k+1)] in ``substeps`` equal steps with the efforts held (zero-order hold). A state that
-   is no longer finite (a diverged run) stays as it is; the analysis flags it.
+   and RK4 integrates the platform's equations of motion (the ``derivative`` slot) over [t_k, t_(k+1)] in
+   ``substeps`` equal steps with the efforts held (zero-order hold). A state that is no longer finite (a diverged
+   run) stays as it is; the analysis flags it.
 
 Parameters (:func:`plant_params`) and state (:func:`new_state`) are structs (:mod:`parasync_core.structs`) that
 the kernels read and update in place (both engines, :mod:`parasync_core.kernels`); randomness only through the
