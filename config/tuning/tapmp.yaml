@@ -8,8 +8,7 @@
 base: [../tapmp_sim.yaml, ../laws/sc_dc.yaml]
 law: sc_dc
 gains:
-  sc_dc: {lambda_p: [0.25, 16.0], lambda_v: [0.25, 16.0], B: [0.05, 20.0], D: [0.05, 4.0]}   # D down to 10/s:
-    # the coupled loop's damping ratio is ≈ ½ √(Λv / (D m)), 0.19 with the paper's D = 200 /s (phase margin 8–14°)
+  sc_dc: {lambda_p: [0.25, 16.0], lambda_v: [0.25, 16.0], B: [0.05, 20.0], D: [0.05, 4.0]}
   apd_dc: {kp: [0.25, 16.0], kv: [0.25, 16.0]}
   pd: {kp: [0.25, 16.0], kd: [0.25, 16.0]}
   spd: {kp: [0.25, 16.0], kd: [0.25, 16.0], beta: [0.1, 10.0]}
