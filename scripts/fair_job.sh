@@ -3,7 +3,7 @@
 # (parasync-tune on a Dask LocalCluster, or --scheduler), run the paper and the tuned gains of each law through
 # the node graph (the bags are the evidence), and write one report.
 #
-#   scripts/fair_job.sh [--trials N] [--scheduler tcp://host:8786] TUNING.yaml LAW [LAW ...]
+#   scripts/fair_job.sh [--trials N] [--constraint KEY=VALUE] [--scheduler tcp://host:8786] TUNING.yaml LAW [LAW ...]
 #   e.g. scripts/fair_job.sh config/tuning/tapmp.yaml apd_dc sc_dc
 #        scripts/fair_job.sh config/tuning/par4.yaml pd spd spd_tde
 #
@@ -12,11 +12,12 @@
 set -euo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
-usage() { echo "usage: $0 [--trials N] [--scheduler ADDRESS] TUNING.yaml LAW [LAW ...]" >&2; exit 2; }
+usage() { echo "usage: $0 [--trials N] [--constraint KEY=VALUE] [--scheduler ADDRESS] TUNING.yaml LAW [LAW ...]" >&2
+          exit 2; }
 tune_args=()
 while [ $# -gt 0 ]; do
   case $1 in
-    --trials|--scheduler) [ $# -ge 2 ] || usage; tune_args+=("$1" "$2"); shift 2 ;;
+    --trials|--scheduler|--constraint) [ $# -ge 2 ] || usage; tune_args+=("$1" "$2"); shift 2 ;;
     -h|--help) sed -n 2,12p "$0"; exit 0 ;;
     -*) echo "[fair] unknown option $1" >&2; usage ;;
     *) break ;;
@@ -28,7 +29,7 @@ laws=("$@")
 bash "$root/scripts/setup_venv.sh"
 py="$root/.venv/bin/python"
 for law in "${laws[@]}"; do                       # every law's description checked before any work
-  "$root/.venv/bin/parasync-tune" "$tuning" --law "$law" --check >/dev/null
+  "$root/.venv/bin/parasync-tune" "$tuning" --law "$law" "${tune_args[@]}" --check >/dev/null
 done
 run="$root/bags/fair-$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$run"

@@ -145,3 +145,12 @@ def test_the_fair_report_compares_the_laws_at_the_same_ripple(tuned, tmp_path):
         assert cell in text
     assert ('| pd | tuned | no feasible candidate |' in text) == (status == tune_cli.EXIT_NONE_FEASIBLE)
     assert fair.main(['report', str(run), 'apd_dc', 'pd']) == 2        # never overwritten
+
+
+def test_a_constraint_given_on_the_command_line_overrides_the_file(tmp_path):
+    t = tune_spec.with_constraints(tune_spec.load(write_tuning(tmp_path / 't.yaml')), ['phase_margin_deg=30'])
+    assert t.constraints['phase_margin_deg'] == 30 and t.constraints['gain_margin_db'] == 6.0
+    with pytest.raises(ConfigError, match=r'--constraint: constraints.phase_margn_deg: expected one of'):
+        tune_spec.with_constraints(t, ['phase_margn_deg=30'])
+    with pytest.raises(ConfigError, match=r'--constraint: constraints.gain_margin_db: expected a number'):
+        tune_spec.with_constraints(t, ['gain_margin_db=high'])

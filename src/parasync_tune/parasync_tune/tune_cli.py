@@ -1,6 +1,7 @@
 """``parasync-tune``: find robust gains for one law on one platform (Optuna on Dask distributed).
 
-    parasync-tune TUNE.yaml -o OUT [--law LAW] [--trials N] [--workers N | --scheduler tcp://host:8786 | --serial]
+    parasync-tune TUNE.yaml -o OUT [--law LAW] [--trials N] [--constraint KEY=VALUE …]
+                  [--workers N | --scheduler tcp://host:8786 | --serial]
     parasync-tune TUNE.yaml --check
 
 OUT must be new; it gets tuned.yaml (for ``scripts/run_experiment.sh BASE… OUT/tuned.yaml``), tuning.yaml,
@@ -28,6 +29,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('-o', '--out', help='output directory (must not exist)')
     ap.add_argument('--law', help='tune this law instead of the description\'s')
     ap.add_argument('--trials', type=int, help='candidates to evaluate (default: the description\'s budget)')
+    ap.add_argument('--constraint', action='append', default=[], metavar='KEY=VALUE',
+                    help='override one of the description\'s constraints, e.g. phase_margin_deg=30')
     ap.add_argument('--check', action='store_true', help='validate and exit')
     cluster.add_arguments(ap)
     a = ap.parse_args(argv)
@@ -39,6 +42,8 @@ def main(argv: list[str] | None = None) -> int:
             if a.trials < 1:
                 raise ConfigError(f'--trials: expected an integer ≥ 1, got {a.trials}')
             t = replace(t, trials=a.trials)
+        if a.constraint:
+            t = tune_spec.with_constraints(t, a.constraint)
         sweep.check(t.candidate(t.base_gains))
         if a.check:
             print(f'parasync-tune: {a.tuning} OK: {t.law}, {len(t.dimensions())} parameters, {t.trials} candidates '

@@ -37,6 +37,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from parasync_core.control.laws import LAWS
 from parasync_core.params.reader import ConfigError, read_yaml
 
@@ -133,6 +135,17 @@ def load(path: str | Path, law: str | None = None) -> Tuning:
     _require(isinstance(seed, int) and seed >= 0, f'{path}: budget.seed', 'an integer ≥ 0', seed)
     return Tuning(path, doc, plants, law, base_gains, space, per_joint, _objective(path, doc.get('objective') or {}),
                   _constraints(path, doc.get('constraints') or {}), trials, batch, seed)
+
+
+def with_constraints(t: Tuning, items: list[str]) -> Tuning:
+    """``t`` with constraints overridden by ``KEY=VALUE`` items (a command line's), checked like the file's."""
+    given = dict(t.doc.get('constraints') or {})
+    for item in items:
+        key, sep, value = item.partition('=')
+        _require(bool(sep), f'--constraint {item}', 'KEY=VALUE', item)
+        given[key] = yaml.safe_load(value)
+    return replace(t, constraints=_constraints('--constraint', given),
+                   doc={**t.doc, 'constraints': given})
 
 
 def _base_gains(plants: Sweep, law: str, path: str) -> dict[str, list[float]]:
