@@ -131,3 +131,39 @@ def test_the_test_platform_is_unknown_to_src():
     """The test-only robot of tests/platforms is registered from outside: src/ never names it."""
     hits = [p for p in SRC.rglob('*.py') if 'stage2' in p.read_text(encoding='utf-8')]
     assert hits == []
+
+
+#: The modules that take bytes apart: CDR in the core's wire module (every message of the graph, for the nodes,
+#: the recorder and the analysis), MCAP in the bag reader, float bits in elementary.py.
+BYTE_READERS = {'parasync_core.wire', 'parasync_record.bag_reader', 'parasync_core.elementary'}
+#: mcap's reading API: only the bag reader reads bags.
+MCAP_READING = ('mcap.reader', 'mcap.stream_reader', 'mcap.records', 'mcap.opcode', 'mcap.data_stream',
+                'mcap_ros2.decoder')
+
+
+def external_imports(path: Path) -> set[str]:
+    """Every absolute module a file imports (``from a.b import c`` counts as a.b and a.b.c)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            found.add(node.module)
+            found.update(f'{node.module}.{a.name}' for a in node.names)
+    return found
+
+
+def test_one_cdr_codec_and_one_mcap_reader():
+    """No module of src/ but parasync_core.wire decodes CDR and none but parasync_record.bag_reader reads MCAP:
+    nothing else unpacks bytes (struct, numpy.frombuffer), imports mcap's readers or rclpy's serialization."""
+    offenders = []
+    for name, path in modules().items():
+        imported = external_imports(path)
+        source = path.read_text(encoding='utf-8')
+        if name not in BYTE_READERS and ('struct' in imported or 'frombuffer' in source):
+            offenders.append(f'{name}: unpacks bytes')
+        if name != 'parasync_record.bag_reader' and any(m.startswith(MCAP_READING) for m in imported):
+            offenders.append(f'{name}: reads MCAP')
+        if any(m.startswith('rclpy.serialization') for m in imported):
+            offenders.append(f'{name}: rclpy serialization')
+    assert offenders == []

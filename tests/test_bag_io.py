@@ -11,9 +11,9 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from parasync_core import topics as tp
+from parasync_core.wire import stamp_ns
 from parasync_record import bag_reader as br
 from parasync_record.bag_writer import BagWriter
-from parasync_record.cdr_stamp import stamp_ns
 from parasync_record.msgdefs import DELIMITER, full_definition, type_hash
 from parasync_record.qos import offered_qos_profiles_yaml, parse_offered_qos_profiles
 
@@ -270,10 +270,6 @@ def test_cdr_stamp_on_serialized_messages():
         assert stamp_ns(bag.serialize(tp.JOINT_STATES, joint_state(k))) == ns
         assert stamp_ns(bag.serialize(tp.CLOCK, clock(k))) == ns
         assert stamp_ns(bag.serialize(tp.REFERENCE_JOINT, trajectory(k))) == ns
-    big_endian = b'\x00\x00\x00\x00' + (3).to_bytes(4, 'big') + (250).to_bytes(4, 'big')
-    assert stamp_ns(big_endian) == 3_000_000_250
-    with pytest.raises(ValueError):
-        stamp_ns(b'\x00\x01\x00\x00\x01')
 
 
 def test_truncated_bag_reads_complete_chunks(tmp_path):

@@ -1,4 +1,4 @@
-"""Hand-written CDR of the lock-step data path (parasync_ros.wire) against rclpy's own serialization.
+"""The graph's hand-written CDR (parasync_core.wire) against rclpy's own serialization.
 
 rclpy's ``serialize_message`` (rmw_fastrtps) leaves padding bytes uninitialised and returns its size
 *estimate* (a tail of junk), so "byte for byte" means: our bytes equal an independent reference writer
@@ -20,8 +20,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from parasync_ros import wire
-from parasync_ros.wire import JointStateCodec, decode_joint_state, decode_joint_trajectory
+from parasync_core import wire
+from parasync_core.wire import JointStateCodec, decode_joint_state, decode_joint_trajectory
 
 NS = 1_000_000_000
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -280,6 +280,97 @@ def test_decode_joint_state_truncated_and_garbage():
         decode_joint_state(bytes(utf))
 
 
+# ------------------------------------------------------------------------------------ many JointStates
+@st.composite
+def joint_state_streams(draw):
+    """Messages of one stream: a few frame_ids and names, every field either empty or n long, rclpy's bytes
+    (junk tail, uninitialised padding) or the exact ones."""
+    n = draw(st.integers(0, 4))
+    names = draw(st.lists(text, min_size=n, max_size=n))
+    msgs = []
+    for _ in range(draw(st.integers(1, 8))):
+        sec, nsec = draw(stamps)
+        frame_id = draw(st.sampled_from(['', 'f', 'frame']))
+        p, v, e = (draw(st.sampled_from([0, n])) for _ in range(3))
+        p, v, e = (draw(st.lists(double_bits, min_size=m, max_size=m).map(floats_from_bits)) for m in (p, v, e))
+        exact = bytes(ref_joint_state(sec, nsec, frame_id, names, p, v, e).buf)
+        data = draw(st.sampled_from([exact, serialize_message(js_msg(sec, nsec, frame_id, names, p.tolist(),
+                                                                               v.tolist(), e.tolist()))]))
+        msgs.append((data, sec * NS + nsec, (p, v, e)))
+    return msgs
+
+
+@SETTINGS
+@given(joint_state_streams())
+def test_decode_joint_states_equals_one_by_one(stream):
+    """Stamps exact, each field as the message has it (NaN where it is empty), whichever path a message takes;
+    a field of another non-zero length than the first message's is refused."""
+    widths = [len(a) for a in stream[0][2]]
+    if any(len(a) not in (0, w) for _, _, fields in stream for a, w in zip(fields, widths)):
+        with pytest.raises(ValueError, match='the first message has'):
+            wire.decode_joint_states([d for d, _, _ in stream])
+        return
+    stamps_, *arrays = wire.decode_joint_states([d for d, _, _ in stream])
+    assert stamps_.dtype == np.int64 and stamps_.tolist() == [t for _, t, _ in stream]
+    for f, got in enumerate(arrays):
+        want = np.full((len(stream), widths[f]), np.nan)
+        for i, (_, _, fields) in enumerate(stream):
+            if len(fields[f]):
+                want[i] = fields[f]
+        assert_bits(got, want)
+
+
+def test_decode_joint_states_slices_equal_layouts_at_once(monkeypatch):
+    codec = JointStateCodec(['q1', 'q2', 'q3'])
+    msgs = [codec.encode(k * 100_000, [k, -k, 0.5], [1.0, 2.0, k], [np.nan, -0.0, k / 3]) for k in range(1000)]
+    monkeypatch.setattr(wire, 'decode_joint_state', lambda data: pytest.fail('decoded one by one'))
+    stamps_, pos, vel, eff = wire.decode_joint_states(msgs)
+    assert stamps_.tolist() == [k * 100_000 for k in range(1000)]
+    assert_bits(pos, [[k, -k, 0.5] for k in range(1000)])
+    assert_bits(eff[:, 2], np.arange(1000) / 3)
+    assert np.isnan(eff[:, 0]).all() and vel.shape == (1000, 3)
+    empty = wire.decode_joint_states([])
+    assert empty[0].shape == (0,) and all(a.shape == (0, 0) for a in empty[1:])
+
+
+# ------------------------------------------------------------------------------------ stamps and strings
+@SETTINGS
+@given(stamp=st.tuples(st.integers(-(2**31), 2**31 - 1), st.integers(0, 2**32 - 1)))
+def test_stamp_of_every_stamped_type(stamp):
+    from builtin_interfaces.msg import Time
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import Header
+
+    sec, nsec = stamp
+    t = Time(sec=sec, nanosec=nsec)
+    msgs = {'rosgraph_msgs/msg/Clock': Clock(clock=t), 'std_msgs/msg/Header': Header(stamp=t, frame_id='x'),
+            'builtin_interfaces/msg/Time': t,
+            'sensor_msgs/msg/JointState': js_msg(sec, nsec, 'f', ['a'], [1.0], [], []),
+            'trajectory_msgs/msg/JointTrajectory': jt_msg(sec, nsec, '', ['a'], [([1.0], [], [], [], (0, 1))])}
+    assert set(msgs) == wire.STAMPED_TYPES
+    for msg in msgs.values():
+        assert wire.stamp_ns(serialize_message(msg)) == sec * NS + nsec
+
+
+def test_stamp_refuses_what_is_not_little_endian_cdr():
+    with pytest.raises(ValueError, match='big-endian'):
+        wire.stamp_ns(b'\x00\x00\x00\x00' + (3).to_bytes(4, 'big') + (250).to_bytes(4, 'big'))
+    with pytest.raises(ValueError, match='truncated'):
+        wire.stamp_ns(b'\x00\x01\x00\x00\x01')
+
+
+@SETTINGS
+@given(text=st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\x00'), max_size=200))
+def test_decode_string_equals_rclpy(text):
+    from std_msgs.msg import String
+
+    data = serialize_message(String(data=text))
+    assert wire.decode_string(data) == text
+    for k in range(min(len(data), 8 + len(text.encode('utf-8')))):
+        with pytest.raises(ValueError):
+            wire.decode_string(data[:k])
+
+
 # ------------------------------------------------------------------------------------ JointTrajectory
 def random_points(rng, n_points, n, counts=None, effort=0):
     c = counts or (n, n, n)
@@ -288,8 +379,9 @@ def random_points(rng, n_points, n, counts=None, effort=0):
 
 
 def check_decode_jt(data: bytes, sec, nsec, names, points) -> None:
-    stamp_ns, n, pos, vel, acc = decode_joint_trajectory(data)
+    stamp_ns, n, pos, vel, acc, times = decode_joint_trajectory(data)
     assert stamp_ns == sec * NS + nsec and n == list(names)
+    assert times.dtype == np.int64 and times.tolist() == [ts * NS + tn for *_, (ts, tn) in points]
     for f, got in enumerate((pos, vel, acc)):
         want = (np.array([p[f] for p in points], dtype=np.float64).reshape(len(points), -1) if points
                 else np.empty((0, len(names))))
@@ -351,10 +443,10 @@ def test_decode_trajectory_random(case):
 
 def test_decode_trajectory_shapes_of_empty_fields():
     points = [([1.0, 2.0, 3.0], [], [], [], (0, 0))] * 4
-    _, _, pos, vel, acc = decode_joint_trajectory(serialize_message(jt_msg(0, 0, '', ['a', 'b', 'c'], points)))
+    _, _, pos, vel, acc, _ = decode_joint_trajectory(serialize_message(jt_msg(0, 0, '', ['a', 'b', 'c'], points)))
     assert pos.shape == (4, 3) and vel.shape == (4, 0) and acc.shape == (4, 0)
-    _, names, pos, vel, acc = decode_joint_trajectory(serialize_message(jt_msg(0, 0, '', ['a', 'b'], [])))
-    assert names == ['a', 'b'] and pos.shape == vel.shape == acc.shape == (0, 2)
+    _, names, pos, vel, acc, times = decode_joint_trajectory(serialize_message(jt_msg(0, 0, '', ['a', 'b'], [])))
+    assert names == ['a', 'b'] and pos.shape == vel.shape == acc.shape == (0, 2) and times.shape == (0,)
 
 
 def test_decode_trajectory_ragged_raises():

@@ -16,12 +16,12 @@ from rcl_interfaces.msg import SetParametersResult
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from parasync_core import topics
+from parasync_core import topics, wire
 from parasync_core.control.controller import Controller, Reference
 from parasync_core.params.reader import ConfigError, Flat
 from parasync_core.refbuffer import ReferenceBuffer
 from parasync_core.setups import controller_from
-from parasync_ros import graph, params, wire
+from parasync_ros import graph, params
 from parasync_ros.stamps import tick_of_ns
 
 NAME = 'controller'
@@ -83,10 +83,11 @@ class ControllerNode(graph.GraphNode):
         self.event('parameters_changed', tick=k, changes=changes)
         self.get_logger().info(f'gains changed from tick {k}: {changes}')
 
-    # -- callbacks (serialized messages: parasync_ros.wire) ------------------------------------------------
+    # -- callbacks (serialized messages: parasync_core.wire) -----------------------------------------------
     def on_reference(self, data: bytes, space: str) -> None:
-        stamp_ns, _, pos, vel, acc = wire.decode_joint_trajectory(data)
-        self.buffer.add(space, tick_of_ns(stamp_ns, self.tick_ns), pos, vel, acc)
+        ref = wire.decode_joint_trajectory(data)
+        self.buffer.add(space, tick_of_ns(ref.stamp_ns, self.tick_ns), ref.positions, ref.velocities,
+                        ref.accelerations)
         self.answer_ready_ticks()
 
     def on_state(self, data: bytes) -> None:

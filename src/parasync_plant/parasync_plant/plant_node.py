@@ -25,7 +25,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
-from parasync_core import topics
+from parasync_core import topics, wire
 from parasync_core.control.controller import Reference
 from parasync_core.refbuffer import ReferenceBuffer
 from parasync_core.servo_stats import ServoStats
@@ -34,7 +34,7 @@ from parasync_core.sim.plant import NoiseStream
 from parasync_core.sim.reference import reading_before
 from parasync_core.sim.runner import noise_width
 from parasync_core.sim.servo import Rig
-from parasync_ros import graph, params, wire
+from parasync_ros import graph, params
 from parasync_ros.stamps import tick_of_ns, time_msg
 
 NAME = 'plant'
@@ -71,14 +71,15 @@ class PlantNode(graph.GraphNode):
             self.create_service(Trigger, f'~/fault/{f.name}', lambda req, res, n=f.name: self.request(res, 'fault', n))
         self.start_loop(self.g.wait)
 
-    # -- callbacks (serialized messages: parasync_ros.wire) ------------------------------------------------
+    # -- callbacks (serialized messages: parasync_core.wire) -----------------------------------------------
     def on_command(self, data: bytes) -> None:
         stamp_ns, _, _, _, effort = wire.decode_joint_state(data)
         self.command[tick_of_ns(stamp_ns, self.tick_ns)] = effort
 
     def on_reference(self, data: bytes) -> None:
-        stamp_ns, _, q, qd, qdd = wire.decode_joint_trajectory(data)
-        self.references.add('joint', tick_of_ns(stamp_ns, self.tick_ns), q, qd, qdd)
+        ref = wire.decode_joint_trajectory(data)
+        self.references.add('joint', tick_of_ns(ref.stamp_ns, self.tick_ns), ref.positions, ref.velocities,
+                            ref.accelerations)
 
     def request(self, res: Trigger.Response, what: str, fault: str | None = None) -> Trigger.Response:
         """Service requests take effect at the start of the next tick (never in the middle of one)."""

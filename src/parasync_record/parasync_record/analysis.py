@@ -16,24 +16,20 @@ Alignment is by tick index, ``k = round(stamp_ns / round(Ts · 1e9))`` (header s
   particular ``applied[N−1]`` for an exported bag (see :mod:`parasync_record.export`);
 * ``x_true`` is NaN: the true pose of a simulated plant is not in a bag.
 
-Speed (≈ 2 s for a 10⁶-message bag, ~333 000 ticks): a complete bag's chunks are walked directly, slicing out
-the raw CDR of the analysed topics (truncated bags go through :func:`bag_reader.read_messages`); JointStates
-and the points of each JointTrajectory are then sliced column-wise out of byte matrices with numpy, after
-checking that every non-data byte repeats the first message's / point's layout (anything else is parsed one
-message at a time).
+The bag is read by :mod:`parasync_record.bag_reader` (raw CDR per topic) and decoded by
+:mod:`parasync_core.wire` (many JointStates at once, each JointTrajectory chunk as a whole); the errors are
+:mod:`parasync_core.metrics`' on the run's platform (:data:`parasync_core.platforms`).
 """
 from __future__ import annotations
 
 import json
-import struct
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from parasync_core import metrics
 from parasync_core import topics as tp
-from parasync_core import platforms
+from parasync_core import platforms, wire
 from parasync_core.platforms import Platform
 from parasync_core.timeseries import TimeSeries
 
@@ -44,223 +40,6 @@ DATA_TOPICS = (tp.JOINT_STATES, tp.JOINT_COMMANDS, tp.REFERENCE_JOINT, tp.REFERE
 
 class AnalysisError(ValueError):
     """A bag that can be read but not analysed (no measurements, no reference, no common ticks, …)."""
-
-
-# --------------------------------------------------------------------------------------------------- CDR parsing
-
-class _Cdr:
-    """Minimal little/big-endian plain-CDR cursor (alignment relative to the end of the 4-byte header)."""
-
-    __slots__ = ('b', 'p', 'e')
-
-    def __init__(self, b: bytes):
-        if len(b) < 4 or b[0] != 0 or b[1] not in (0, 1):
-            raise ValueError('not a plain CDR payload')
-        self.b, self.p, self.e = b, 4, '<' if b[1] == 1 else '>'
-
-    def align(self, n: int) -> None:
-        r = (self.p - 4) % n
-        if r:
-            self.p += n - r
-
-    def u32(self) -> int:
-        self.align(4)
-        v = struct.unpack_from(self.e + 'I', self.b, self.p)[0]
-        self.p += 4
-        return v
-
-    def i32(self) -> int:
-        self.align(4)
-        v = struct.unpack_from(self.e + 'i', self.b, self.p)[0]
-        self.p += 4
-        return v
-
-    def string(self) -> str:
-        n = self.u32()
-        s = self.b[self.p:self.p + max(n - 1, 0)].decode('utf-8')
-        self.p += n
-        return s
-
-    def f64seq(self) -> tuple[int, tuple[float, ...]]:
-        """(offset of the data, values) of a float64[] sequence."""
-        c = self.u32()
-        if c == 0:
-            return self.p, ()
-        self.align(8)
-        off = self.p
-        v = struct.unpack_from(f'{self.e}{c}d', self.b, off)
-        self.p += 8 * c
-        if self.p > len(self.b):
-            raise ValueError('sequence runs past the end of the message')
-        return off, v
-
-    def stamp_ns(self) -> int:
-        sec = self.i32()
-        return sec * 1_000_000_000 + self.u32()
-
-    def done(self) -> None:
-        if not 0 <= len(self.b) - self.p < 8:
-            raise ValueError(f'{len(self.b) - self.p} unexpected bytes at the end of the message')
-
-
-@dataclass(frozen=True)
-class _JsLayout:
-    """Where a JointState's stamp and float arrays sit in its CDR bytes."""
-
-    little: bool
-    length: int
-    stamp: int                          # offset of header.stamp.sec
-    arrays: tuple[tuple[int, int], ...]  # (offset, count) of position, velocity, effort
-
-
-def _joint_state(b: bytes) -> tuple[_JsLayout, int, list[tuple[float, ...]]]:
-    """Parse one sensor_msgs/JointState: layout, stamp [ns], [position, velocity, effort]."""
-    c = _Cdr(b)
-    c.align(4)
-    stamp_off = c.p
-    ns = c.stamp_ns()
-    c.string()                    # frame_id
-    for _ in range(c.u32()):      # name[]
-        c.string()
-    arrays, values = [], []
-    for _ in range(3):
-        off, v = c.f64seq()
-        arrays.append((off, len(v)))
-        values.append(v)
-    c.done()
-    return _JsLayout(c.e == '<', len(b), stamp_off, tuple(arrays)), ns, values
-
-
-def _joint_states(msgs: list[bytes]) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Stamps [ns] (M,) and position/velocity/effort arrays (M, n) of many JointState messages.
-
-    Messages with the layout of the first one are sliced column-wise out of one (M, L) byte matrix (after checking
-    that every non-data byte equals the first message's); the rest are parsed one by one. An array a message
-    does not fill (e.g. an empty position in /joint_commands) is NaN there.
-    """
-    M = len(msgs)
-    if M == 0:
-        return np.empty(0, dtype=np.int64), [np.empty((0, 0))] * 3
-    lay, _, _ = _joint_state(msgs[0])
-    widths = [cnt for _, cnt in lay.arrays]
-    stamps = np.empty(M, dtype=np.int64)
-    out = [np.full((M, w), np.nan) for w in widths]
-    lengths = np.fromiter(map(len, msgs), dtype=np.int64, count=M)
-    same = np.flatnonzero(lengths == lay.length)
-    ok = np.zeros(M, dtype=bool)
-    if same.size:
-        raw = np.frombuffer(b''.join(msgs[i] for i in same), dtype=np.uint8).reshape(same.size, lay.length)
-        data = np.zeros(lay.length, dtype=bool)
-        data[lay.stamp:lay.stamp + 8] = True
-        for off, cnt in lay.arrays:
-            data[off:off + 8 * cnt] = True
-        good = np.all(raw[:, ~data] == raw[0, ~data], axis=1)
-        rows = same[good]
-        raw = raw[good]
-        e = '<' if lay.little else '>'
-        sec = np.ascontiguousarray(raw[:, lay.stamp:lay.stamp + 4]).view(e + 'i4').ravel().astype(np.int64)
-        nsec = np.ascontiguousarray(raw[:, lay.stamp + 4:lay.stamp + 8]).view(e + 'u4').ravel().astype(np.int64)
-        stamps[rows] = sec * 1_000_000_000 + nsec
-        for a, (off, cnt) in enumerate(lay.arrays):
-            if cnt:
-                out[a][rows] = np.ascontiguousarray(raw[:, off:off + 8 * cnt]).view(e + 'f8').astype(float)
-        ok[rows] = True
-    for i in np.flatnonzero(~ok):  # other layouts: slow path, one message at a time
-        _, stamps[i], values = _joint_state(msgs[i])
-        for a, v in enumerate(values):
-            if len(v) == widths[a]:
-                out[a][i] = v
-            elif len(v):
-                raise ValueError(f'message {i}: array {a} has {len(v)} values, the first message has {widths[a]}')
-    return stamps, out
-
-
-def _point_layout(c: _Cdr) -> tuple[int, tuple[tuple[int, int], ...], int, int]:
-    """Skip one JointTrajectoryPoint: (start, (offset, count) of positions/velocities/accelerations/effort,
-    offset of time_from_start, end)."""
-    start = c.p
-    spans = []
-    for _ in range(4):
-        cnt = c.u32()
-        if cnt:
-            c.align(8)
-        spans.append((c.p, cnt))
-        c.p += 8 * cnt
-    c.align(4)
-    tfs = c.p
-    c.p += 8
-    if c.p > len(c.b):
-        raise ValueError('trajectory point runs past the end of the message')
-    return start, tuple(spans), tfs, c.p
-
-
-def _trajectory(b: bytes) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[str]]:
-    """Parse one trajectory_msgs/JointTrajectory: header stamp [ns], per point time_from_start [ns] (P,) and
-    positions/velocities/accelerations (P, n).
-
-    From the second point on, every point of a chunk has the same layout (same widths, 8-byte-periodic
-    alignment); they are sliced out of one (P − 1, stride) byte matrix after checking every non-data byte
-    against the second point. Anything else is parsed point by point.
-    """
-    c = _Cdr(b)
-    e = c.e
-    stamp = c.stamp_ns()
-    c.string()
-    names = [c.string() for _ in range(c.u32())]
-    P = c.u32()
-    body = c.p
-    lays = [_point_layout(c) for _ in range(min(P, 3))]
-    fast = (P >= 3 and lays[2][0] - lays[1][0] == lays[1][3] - lays[1][0]
-            and (lays[2][0] - lays[1][0]) % 8 == 0 and [n for _, n in lays[1][1]] == [n for _, n in lays[2][1]])
-    if fast:
-        s1, spans, tfs_off, end1 = lays[1]
-        stride = end1 - s1
-        tail = len(b) - (s1 + (P - 1) * stride)
-        fast = 0 <= tail < 8
-    if fast:
-        rows = np.frombuffer(b, dtype=np.uint8, count=(P - 1) * stride, offset=s1).reshape(P - 1, stride)
-        data = np.zeros(stride, dtype=bool)
-        for off, cnt in spans:
-            data[off - s1:off - s1 + 8 * cnt] = True
-        data[tfs_off - s1:tfs_off - s1 + 8] = True
-        fast = bool(np.all(rows[:, ~data] == rows[0, ~data]))
-    if fast:
-        def col(off: int, width: int, dtype: str) -> np.ndarray:
-            return np.ascontiguousarray(rows[:, off - s1:off - s1 + width]).view(e + dtype)
-
-        first = _point_values(b, lays[0], e)
-        arrays = [np.vstack([np.asarray(first[a], dtype=float).reshape(1, -1),
-                             col(off, 8 * cnt, 'f8').astype(float).reshape(P - 1, cnt)])
-                  for a, (off, cnt) in enumerate(spans[:3])]
-        sec = col(tfs_off, 4, 'i4').astype(np.int64).ravel()
-        nsec = col(tfs_off + 4, 4, 'u4').astype(np.int64).ravel()
-        tfs = np.concatenate([[first[3]], sec * 1_000_000_000 + nsec])
-        return stamp, tfs, arrays[0], arrays[1], arrays[2], names
-    c.p = body
-    points = [_point_values(b, _point_layout(c), e) for _ in range(P)]
-    c.done()
-    if not points:
-        empty = np.empty((0, len(names)))
-        return stamp, np.empty(0, dtype=np.int64), empty, empty, empty, names
-    try:
-        pos, vel, acc = (np.asarray([p[a] for p in points], dtype=float) for a in range(3))
-    except ValueError:
-        raise ValueError('trajectory points of different widths') from None
-    return stamp, np.asarray([p[3] for p in points], dtype=np.int64), pos, vel, acc, names
-
-
-def _point_values(b: bytes, lay, e: str) -> tuple[tuple, tuple, tuple, int]:
-    """positions, velocities, accelerations and time_from_start [ns] of one point, by its layout."""
-    _, spans, tfs, _ = lay
-    vals = [struct.unpack_from(f'{e}{cnt}d', b, off) if cnt else () for off, cnt in spans[:3]]
-    sec, nsec = struct.unpack_from(e + 'iI', b, tfs)
-    return vals[0], vals[1], vals[2], sec * 1_000_000_000 + nsec
-
-
-def _string(b: bytes) -> str:
-    c = _Cdr(b)
-    s = c.string()
-    return s
 
 
 # ------------------------------------------------------------------------------------------------------ loading
@@ -326,8 +105,8 @@ def _events(raw: list[bytes]) -> list[dict]:
     events = []
     for b in raw:
         try:
-            ev = json.loads(_string(b))
-        except (ValueError, struct.error):
+            ev = json.loads(wire.decode_string(b))
+        except ValueError:
             continue
         if isinstance(ev, dict):
             events.append(ev)
@@ -338,14 +117,14 @@ def _reference(msgs: list[bytes], tick: int) -> dict | None:
     """Ticks and p/v/a arrays of a /reference/* stream (None if it has no points)."""
     ks, P, V, A, names = [], [], [], [], None
     for b in msgs:
-        stamp, tfs, pos, vel, acc, nm = _trajectory(b)
-        if not tfs.size:
+        chunk = wire.decode_joint_trajectory(b)
+        if not chunk.time_from_start.size:
             continue
-        names = names or nm
-        ks.append(stamp + tfs)
-        P.append(pos)
-        V.append(vel)
-        A.append(acc)
+        names = names or chunk.names
+        ks.append(chunk.stamp_ns + chunk.time_from_start)
+        P.append(chunk.positions)
+        V.append(chunk.velocities)
+        A.append(chunk.accelerations)
     if not ks:
         return None
     k, off_grid = _ticks(np.concatenate(ks), tick)
@@ -409,9 +188,9 @@ def load_run(path: str | Path) -> TimeSeries:
     if not raw[tp.REFERENCE_JOINT]:
         raise AnalysisError(f'no {tp.REFERENCE_JOINT} messages: nothing to compare the encoder readings with')
     try:
-        js_stamps, (js_pos, _js_vel, js_eff) = _joint_states(raw[tp.JOINT_STATES])
-        cmd_stamps, (_, _, cmd_eff) = _joint_states(raw[tp.JOINT_COMMANDS])
-    except (ValueError, struct.error) as e:
+        js_stamps, js_pos, _, js_eff = wire.decode_joint_states(raw[tp.JOINT_STATES])
+        cmd_stamps, _, _, cmd_eff = wire.decode_joint_states(raw[tp.JOINT_COMMANDS])
+    except ValueError as e:
         raise AnalysisError(f'cannot parse JointState messages: {e}') from None
 
     Ts = run_info.get('servo_period')
@@ -425,7 +204,7 @@ def load_run(path: str | Path) -> TimeSeries:
     try:
         ref_j = _reference(raw[tp.REFERENCE_JOINT], tick)
         ref_t = _reference(raw[tp.REFERENCE_TASK], tick)
-    except (ValueError, struct.error) as e:
+    except ValueError as e:
         raise AnalysisError(f'cannot parse JointTrajectory messages: {e}') from None
     if ref_j is None:
         raise AnalysisError(f'{tp.REFERENCE_JOINT} has no trajectory points')

@@ -276,9 +276,6 @@ def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:
 
 # --- raw bytes per topic, fast -------------------------------------------------------------------------------
 
-MCAP_MAGIC = b'\x89MCAP0\r\n'
-
-
 def _raw_fast(path: Path, topics: Iterable[str]) -> dict[str, list]:
     """Raw message bytes per analysed topic of a complete bag, chunk by chunk.
 
@@ -313,7 +310,7 @@ def _raw_fast(path: Path, topics: Iterable[str]) -> dict[str, list]:
             raise ValueError('chunk records overrun the chunk')
 
     with open(path, 'rb') as f, mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as buf:
-        if buf[:8] != MCAP_MAGIC:
+        if buf[:len(MAGIC)] != MAGIC:
             raise ValueError('not an MCAP file')
         _walk(buf, records, channel, unpack_q)
     return raw

@@ -31,7 +31,6 @@ import faulthandler
 import importlib
 import json
 import signal
-import struct
 import sys
 import time
 from contextlib import ExitStack
@@ -45,12 +44,12 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from parasync_core import topics as tp
+from parasync_core import wire
 from parasync_core.params.reader import ConfigError, Reader
 from parasync_ros.lifetime import stop_with_parent
 from parasync_ros.params import flat_from_node, params_files, redeclare_described
 
 from .bag_writer import BagWriter
-from .cdr_stamp import STAMPED_TYPES, stamp_ns
 from .qos import offered_qos_profiles_yaml, to_rclpy
 from .recorder_params import RECORDER, check_run
 
@@ -77,12 +76,6 @@ def message_class(msgtype: str) -> type:
     """The rclpy message class of ``pkg/msg/Type``."""
     pkg, ns, name = msgtype.split('/')
     return getattr(importlib.import_module(f'{pkg}.{ns}'), name)
-
-
-def cdr_string(data: bytes) -> str:
-    """The first field of a CDR message as a string (std_msgs/String.data), little or big endian."""
-    (n,) = struct.unpack_from('<I' if data[1] & 1 else '>I', data, 4)
-    return bytes(data[8:8 + n]).rstrip(b'\0').decode('utf-8', errors='replace')
 
 
 class _Takers:
@@ -187,7 +180,7 @@ class Recorder(Node):
         self.stop_reason = ''
         self.last_message = time.monotonic()
         self.first_message: float | None = None
-        self._stamped = {t: tp.TYPES[t] in STAMPED_TYPES for t in self.topics}
+        self._stamped = {t: tp.TYPES[t] in wire.STAMPED_TYPES for t in self.topics}
         self._queued: list[tuple[str, bytes]] = []
 
         subs = []
@@ -272,7 +265,7 @@ class Recorder(Node):
     def write(self, topic: str, data: bytes) -> None:
         """Record one serialized message with its simulated stamp as log and publish time."""
         if self._stamped[topic]:
-            t = stamp_ns(data)
+            t = wire.stamp_ns(data)
             if topic == tp.CLOCK:
                 self.clock_ns = t
             elif t > self.header_ns and topic in (tp.JOINT_STATES, tp.JOINT_COMMANDS):
@@ -286,8 +279,8 @@ class Recorder(Node):
     def _on_event(self, data: bytes) -> None:
         self.events_seen += 1
         try:
-            event = json.loads(cdr_string(data))
-        except (ValueError, struct.error):
+            event = json.loads(wire.decode_string(data))
+        except ValueError:
             return
         if isinstance(event, dict) and event.get('event') == 'published' and isinstance(event.get('counts'), dict):
             node = str(event.get('node', ''))

@@ -213,7 +213,7 @@ class GraphNode(Node):
 
     def subscribe(self, msg_type, topic: str, callback: Callable, raw: bool = False) -> None:
         """Subscribe with the graph's QoS for ``topic``; every message counts as activity (see spin_until).
-        ``raw``: the callback gets the serialized CDR bytes (parasync_ros.wire decodes the data path)."""
+        ``raw``: the callback gets the serialized CDR bytes (parasync_core.wire decodes the data path)."""
         def counted(msg):
             self.activity += 1
             callback(msg)

@@ -1,4 +1,8 @@
-"""Hand-written CDR for the lock-step data path: sensor_msgs/JointState and trajectory_msgs/JointTrajectory.
+"""The graph's CDR, written once: what the nodes send and take, what the recorder stamps, what the analysis reads.
+
+sensor_msgs/JointState (encode, decode one, decode many), trajectory_msgs/JointTrajectory (decode),
+std_msgs/String (decode) and the header stamp of any stamped message, without rclpy: the nodes, the recorder and
+the analysis of a bag all read the bytes here.
 
 The nodes publish ``publisher.handle.publish_raw(bytes)`` and take ``subscription.handle.take_message(cls, True)``
 (raw bytes) instead of building rclpy message objects: a typed JointState take costs ≈ 12 µs and a typed
@@ -14,16 +18,19 @@ Fast CDR writes it. Padding bytes are written as zeros (rmw_fastrtps leaves them
 Decoding accepts any valid little-endian message of the type and ignores trailing bytes
 (``rclpy.serialization.serialize_message`` returns rmw_fastrtps's size *estimate*, which can exceed the data).
 Big-endian (``00 00``) and other encapsulations (XCDR2, parameter lists) are refused with ValueError, as is
-truncated or inconsistent input. Pure Python + numpy + struct; no ROS import.
+truncated or inconsistent input (rmw_fastrtps writes little-endian on every CPU ROS 2 supports). Pure Python +
+numpy + struct; no ROS import.
 """
 from __future__ import annotations
 
 import struct
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ['JointStateCodec', 'decode_joint_state', 'decode_joint_trajectory']
+__all__ = ['STAMPED_TYPES', 'JointStateCodec', 'Trajectory', 'decode_joint_state', 'decode_joint_states',
+           'decode_joint_trajectory', 'decode_string', 'stamp_ns']
 
 NS = 1_000_000_000
 HEADER = b'\x00\x01\x00\x00'          # CDR_LE encapsulation, options 0
@@ -31,6 +38,10 @@ _BODY = 4                              # alignment origin: the byte after the en
 _U32 = struct.Struct('<I')
 _STAMP = struct.Struct('<iI')          # builtin_interfaces/Time (and Duration): int32 sec, uint32 nanosec
 _MIN_POINT = 4 * 4 + 8                 # a JointTrajectoryPoint with four empty sequences: 4 counts + Duration
+#: Types whose serialized form starts with a Time (directly or as header.stamp): :func:`stamp_ns` reads it.
+STAMPED_TYPES = frozenset({
+    'rosgraph_msgs/msg/Clock', 'sensor_msgs/msg/JointState', 'trajectory_msgs/msg/JointTrajectory',
+    'std_msgs/msg/Header', 'builtin_interfaces/msg/Time'})
 
 
 # ---------------------------------------------------------------------------------------------- encoding
@@ -105,11 +116,13 @@ class JointStateCodec:
 
 
 # ---------------------------------------------------------------------------------------------- decoding
-def _bytes(data) -> bytes:
+def _bytes(data, need: int = 12) -> bytes:
+    """``data`` as bytes, checked for the little-endian XCDR1 header and at least ``need`` bytes (by default
+    header and stamp)."""
     if not isinstance(data, bytes):
         data = bytes(data)
-    if len(data) < 12:
-        raise ValueError(f'CDR message truncated: {len(data)} bytes, not even header and stamp')
+    if len(data) < need:
+        raise ValueError(f'CDR message truncated: {len(data)} bytes, fewer than the {need} of its first fields')
     if data[0] != 0 or data[1] != 1:
         kind = 'big-endian CDR is not supported' if data[:2] == b'\x00\x00' else 'unsupported encapsulation'
         raise ValueError(f'{kind} (header {data[:4].hex(" ")}); expected little-endian XCDR1 00 01 00 00')
@@ -157,15 +170,33 @@ def _header_and_names(data: bytes, what: str) -> tuple[int, str, list[str], int]
     return sec * NS + nsec, frame_id, names, pos
 
 
-def _doubles(data: bytes, pos: int, what: str) -> tuple[np.ndarray, int]:
-    m, pos = _u32(data, pos, f'len({what})')
-    if m == 0:
-        return np.empty(0), pos
-    pos += (pos - _BODY) & 4                        # pos is 4-aligned: pad 4 unless already 8-aligned
-    stop = pos + 8 * m
-    if stop > len(data):
-        raise _short(f'{m} {what}', stop, len(data))
-    return np.frombuffer(data, '<f8', m, pos).copy(), stop
+def stamp_ns(data: bytes) -> int:
+    """sec · 1e9 + nanosec of the Time a message of :data:`STAMPED_TYPES` starts with."""
+    sec, nsec = _STAMP.unpack_from(_bytes(data), 4)
+    return sec * NS + nsec
+
+
+def decode_string(data: bytes) -> str:
+    """The text of a serialized std_msgs/String."""
+    return _string(_bytes(data, 8), 4, 'data')[0]
+
+
+_JS_FIELDS = ('position', 'velocity', 'effort')
+
+
+def _spans(data: bytes, pos: int) -> list[tuple[int, int]]:
+    """(offset of the first double, count) of a JointState's position, velocity and effort, read from the offset
+    after its names."""
+    spans = []
+    for what in _JS_FIELDS:
+        m, pos = _u32(data, pos, f'len({what})')
+        if m:
+            pos += (pos - _BODY) & 4                # pos is 4-aligned: pad 4 unless already 8-aligned
+        spans.append((pos, m))
+        pos += 8 * m
+        if pos > len(data):
+            raise _short(f'{m} {what}', pos, len(data))
+    return spans
 
 
 _js_cache: tuple[bytes, tuple[str, ...], int] | None = None   # (buffer bytes 12…names end, names, end)
@@ -189,10 +220,54 @@ def decode_joint_state(data: bytes) -> tuple[int, list[str], np.ndarray, np.ndar
     else:
         stamp_ns, _, names, pos = _header_and_names(data, 'name')
         _js_cache = (data[12:pos], tuple(names), pos)
-    position, pos = _doubles(data, pos, 'position')
-    velocity, pos = _doubles(data, pos, 'velocity')
-    effort, pos = _doubles(data, pos, 'effort')
+    position, velocity, effort = (np.frombuffer(data, '<f8', m, off).copy() if m else np.empty(0)
+                                  for off, m in _spans(data, pos))
     return stamp_ns, names, position, velocity, effort
+
+
+def decode_joint_states(msgs: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Stamps [ns] (M,) and position, velocity, effort (M, n) of many serialized JointStates (a bag's stream).
+
+    Every message of the first one's length whose other bytes (all but stamp and doubles) equal the first one's
+    is sliced column-wise out of one (M, length) byte matrix; the rest are decoded one by one. n is the length
+    of the first message's field; a field a message leaves empty is NaN there (e.g. the position of
+    /joint_commands), one of another non-zero length is a ValueError.
+    """
+    M = len(msgs)
+    if M == 0:
+        return np.empty(0, dtype=np.int64), np.empty((0, 0)), np.empty((0, 0)), np.empty((0, 0))
+    first = _bytes(msgs[0])
+    spans = _spans(first, _header_and_names(first, 'name')[3])
+    stamps = np.empty(M, dtype=np.int64)
+    out = [np.full((M, m), np.nan) for _, m in spans]
+    lengths = np.fromiter(map(len, msgs), dtype=np.int64, count=M)
+    same = np.flatnonzero(lengths == len(first))
+    raw = np.frombuffer(b''.join(msgs) if same.size == M else b''.join([msgs[i] for i in same]),
+                        dtype=np.uint8).reshape(same.size, len(first))
+    data = np.zeros(len(first), dtype=bool)
+    data[4:12] = True
+    for off, m in spans:
+        data[off:off + 8 * m] = True
+    fixed = ~data
+    good = (raw[:, fixed] == raw[0, fixed]).all(axis=1)
+    rows = same[good]
+    raw = raw[good]
+    stamps[rows] = (raw[:, 4:8].copy().view('<i4')[:, 0].astype(np.int64) * NS
+                    + raw[:, 8:12].copy().view('<u4')[:, 0])
+    for a, (off, m) in enumerate(spans):
+        if m:
+            out[a][rows] = raw[:, off:off + 8 * m].copy().view('<f8')
+    ok = np.zeros(M, dtype=bool)
+    ok[rows] = True
+    for i in np.flatnonzero(~ok):
+        stamps[i], _, *values = decode_joint_state(msgs[i])
+        for a, v in enumerate(values):
+            if v.size == out[a].shape[1]:
+                out[a][i] = v
+            elif v.size:
+                raise ValueError(f'message {i}: {v.size} {_JS_FIELDS[a]} values, the first message has '
+                                 f'{out[a].shape[1]}')
+    return stamps, out[0], out[1], out[2]
 
 
 def _point_layout(start: int, counts: Sequence[int]) -> tuple[list[int], list[int], int]:
@@ -209,16 +284,34 @@ def _point_layout(start: int, counts: Sequence[int]) -> tuple[list[int], list[in
     return cnt, dat, pos + 8                        # + builtin_interfaces/Duration time_from_start
 
 
+class Trajectory(NamedTuple):
+    """A decoded JointTrajectory: header stamp, joint names, per point (P, m) float64 arrays and
+    time_from_start [ns] (P,) int64."""
+
+    stamp_ns: int
+    names: list[str]
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    time_from_start: np.ndarray
+
+
+def _duration(data: bytes, off: int) -> int:
+    sec, nsec = _STAMP.unpack_from(data, off)
+    return sec * NS + nsec
+
+
 def _ragged(what: str, lengths) -> ValueError:
     return ValueError(f'JointTrajectory points have differing numbers of {what} '
                       f'({sorted(set(lengths))}); only equal lengths are supported')
 
 
 def _trajectory_slow(data: bytes, start: int, n_points: int) -> list[np.ndarray]:
-    """Point-by-point walk (for points whose lengths differ): positions, velocities, accelerations.
-    Efforts may differ between points; the other three may not."""
+    """Point-by-point walk (for points whose lengths differ): positions, velocities, accelerations,
+    time_from_start. Efforts may differ between points; the other three may not."""
     dat = np.empty((n_points, 3), dtype=np.int64)
     lens = np.empty((n_points, 3), dtype=np.int64)
+    times = np.empty(n_points, dtype=np.int64)
     pos = start
     fields = ('positions', 'velocities', 'accelerations', 'effort')
     for k in range(n_points):
@@ -231,9 +324,10 @@ def _trajectory_slow(data: bytes, start: int, n_points: int) -> list[np.ndarray]
             pos += 8 * m
             if pos > len(data):
                 raise _short(f'{m} points[{k}].{name}', pos, len(data))
+        if pos + 8 > len(data):
+            raise _short(f'points[{k}].time_from_start', pos + 8, len(data))
+        times[k] = _duration(data, pos)
         pos += 8
-        if pos > len(data):
-            raise _short(f'points[{k}].time_from_start', pos, len(data))
     out = []
     f64 = np.frombuffer(data, '<f8', (len(data) - _BODY) // 8, _BODY)
     for f in range(3):
@@ -241,11 +335,12 @@ def _trajectory_slow(data: bytes, start: int, n_points: int) -> list[np.ndarray]
             raise _ragged(fields[f], lens[:, f].tolist())
         m = int(lens[0, f])
         out.append(f64[((dat[:, f] - _BODY) >> 3)[:, None] + np.arange(m)] if m else np.empty((n_points, 0)))
-    return out
+    return out + [times]
 
 
 def _trajectory_uniform(data: bytes, start: int, n_points: int, counts: list[int]) -> list[np.ndarray] | None:
-    """Positions, velocities, accelerations if every point has the first point's ``counts``, else None.
+    """Positions, velocities, accelerations, time_from_start if every point has the first point's ``counts``,
+    else None.
 
     A point's layout depends only on its phase (buffer offset mod 8: 0 or 4) and the phase of point k + 1
     is a function of that of point k, so from point 1 on the phases repeat with a period of two points
@@ -262,13 +357,20 @@ def _trajectory_uniform(data: bytes, start: int, n_points: int, counts: list[int
     if tail + rest * (lay1[2] - end0) > len(data):
         return None                                         # not uniform, or truncated: the slow walk says
     cnt = np.array(counts, dtype=np.uint32)
+    times = np.empty(n_points, dtype=np.int64)
+    times[0] = _duration(data, end0 - 8)
     if n_pairs:
         v = np.frombuffer(data, '<u4', n_pairs * pair // 4, end0).reshape(n_pairs, pair // 4)
         cols = [(c - end0) >> 2 for c in lay1[0] + lay2[0]]
         if not (v[:, cols] == np.concatenate((cnt, cnt))).all():
             return None
-    if rest and tuple(_U32.unpack_from(data, c - end0 + tail)[0] for c in lay1[0]) != tuple(counts):
-        return None
+        for j, end in enumerate((lay1[2], lay2[2])):
+            c = (end - 8 - end0) >> 2
+            times[1 + j:1 + 2 * n_pairs:2] = v[:, c].view(np.int32).astype(np.int64) * NS + v[:, c + 1]
+    if rest:
+        if tuple(_U32.unpack_from(data, c - end0 + tail)[0] for c in lay1[0]) != tuple(counts):
+            return None
+        times[-1] = _duration(data, lay1[2] - 8 - end0 + tail)
     o = end0 - ((end0 - _BODY) & 4)                         # doubles lie at offsets ≡ 4 (mod 8)
     f = np.frombuffer(data, '<f8', n_pairs * pair // 8, o).reshape(n_pairs, pair // 8) if n_pairs else None
     out = []
@@ -284,16 +386,16 @@ def _trajectory_uniform(data: bytes, start: int, n_points: int, counts: list[int
             if rest:
                 a[-1] = np.frombuffer(data, '<f8', m, lay1[1][i] - end0 + tail)
         out.append(a)
-    return out
+    return out + [times]
 
 
-def decode_joint_trajectory(data: bytes) -> tuple[int, list[str], np.ndarray, np.ndarray, np.ndarray]:
-    """(stamp_ns, joint_names, positions, velocities, accelerations) of a serialized JointTrajectory.
+def decode_joint_trajectory(data: bytes) -> Trajectory:
+    """The :class:`Trajectory` of a serialized JointTrajectory.
 
     Layout: Header (Time stamp, string frame_id), string[] joint_names, uint32 len(points), then per point
     four float64 sequences positions, velocities, accelerations, effort (each: pad to 4, uint32 count,
-    [pad to 8, doubles]) and Duration time_from_start (int32 sec, uint32 nanosec). frame_id, effort and
-    time_from_start are checked for bounds and dropped.
+    [pad to 8, doubles]) and Duration time_from_start (int32 sec, uint32 nanosec). frame_id and effort are
+    checked for bounds and dropped.
 
     The arrays are float64 of shape (P, m) with m the field's length (m = 0 for empty velocities etc.;
     (0, len(joint_names)) each when there are no points). All points must have the same number of
@@ -309,7 +411,7 @@ def decode_joint_trajectory(data: bytes) -> tuple[int, list[str], np.ndarray, np
     n_points, pos = _u32(data, pos, 'len(points)')
     if n_points == 0:
         z = np.empty((0, len(names)))
-        return stamp_ns, names, z, z.copy(), z.copy()
+        return Trajectory(stamp_ns, names, z, z.copy(), z.copy(), np.empty(0, dtype=np.int64))
     if n_points * _MIN_POINT > len(data) - pos:
         raise _short(f'{n_points} points', pos + n_points * _MIN_POINT, len(data))
     start = pos
@@ -321,4 +423,4 @@ def decode_joint_trajectory(data: bytes) -> tuple[int, list[str], np.ndarray, np
     out = _trajectory_uniform(data, start, n_points, counts)
     if out is None:
         out = _trajectory_slow(data, start, n_points)
-    return stamp_ns, names, out[0], out[1], out[2]
+    return Trajectory(stamp_ns, names, *out)
