@@ -35,7 +35,7 @@ def ros_env() -> dict[str, str]:
     env = dict(os.environ)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env['ROS_DOMAIN_ID'] = str(domains.claim())
-    src = [str(ROOT / 'src' / p) for p in ('parasync_record', 'parasync_core')]
+    src = [str(ROOT / 'src' / p) for p in ('parasync_record', 'parasync_ros', 'parasync_core')]
     env['PYTHONPATH'] = os.pathsep.join(src + [env.get('PYTHONPATH', '')]).rstrip(os.pathsep)
     env['PYTHONUNBUFFERED'] = '1'
     return env

@@ -21,32 +21,28 @@ holds at least the announced counts, the recorder closes the bag and exits 0. SI
 cleanly (summary, footer, metadata) and exit 0; the timeout closes it too and exits 3 (run incomplete).
 The ``parasync`` metadata record holds the counts, the announced counts and whether the run completed.
 
-Loop: one rcl wait set built once, serialized takes straight from the subscription handles (no executor,
-no deserialization); see /work/shared/notes/rclpy-lockstep-facts.md. Falls back to an executor if rclpy's
-internal handle API is missing.
+Loop: :class:`parasync_ros.graph.Loop`, as every graph node's — one rcl wait set built once, serialized takes
+straight from the subscription handles (no deserialization), each message written as it is taken; standalone a
+loop of its own, composed into the cabinet that process's. ``main`` is :func:`parasync_ros.graph.main`.
 """
 from __future__ import annotations
 
-import faulthandler
 import importlib
 import json
 import signal
 import sys
 import time
-from contextlib import ExitStack
 from typing import Any, Callable
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from parasync_core import topics as tp
 from parasync_core import wire
 from parasync_core.params.reader import ConfigError, Reader
-from parasync_ros.lifetime import stop_with_parent
+from parasync_ros import graph
 from parasync_ros.params import flat_from_node, params_files, redeclare_described
 
 from .bag_writer import BagWriter
@@ -55,14 +51,10 @@ from .recorder_params import RECORDER, check_run
 
 EXIT_OK = 0
 EXIT_TIMEOUT = 3
-EXIT_ERROR = 1
-EXIT_CONFIG = 2
 #: Longest a wait blocks, so signals and the timeout are seen promptly (the loop never waits when busy).
-WAIT_NS = 100_000_000
+WAIT_S = 0.1
 #: The recorder's parameters that may change while it records.
 RUNTIME = ('timeout', 'flush_every', 'batch_ms')
-#: How often the matched publishers are checked (see Recorder.announce_matched).
-MATCH_CHECK_S = 0.05
 _NAME = 'recorder'
 #: Names of the signals received (SIGINT / SIGTERM handlers only record them; the loop sees them ≤ 0.1 s later).
 _SIGNALLED: list[str] = []
@@ -78,71 +70,15 @@ def message_class(msgtype: str) -> type:
     return getattr(importlib.import_module(f'{pkg}.{ns}'), name)
 
 
-class _Takers:
-    """Serialized takes for a set of subscriptions: a reusable rcl wait set and handle-level take_message
-    (internal rclpy API, hence this wrapper); else an executor whose callbacks queue the bytes."""
-
-    def __init__(self, node: Node, subs: list[tuple[str, Any, type]]):
-        self._node = node
-        self._subs = subs
-        self._stack = ExitStack()
-        try:
-            from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
-
-            self._ws = _rclpy.WaitSet(len(subs), 0, 0, 0, 0, 0, node.context.handle)
-            for _, sub, _ in subs:
-                self._stack.enter_context(sub.handle)
-            self._stack.enter_context(node.context.handle)
-            self._handles = [(topic, sub.handle.take_message, cls) for topic, sub, cls in subs]
-            self.mode = 'waitset'
-        except (ImportError, AttributeError, TypeError):  # pragma: no cover - other rclpy versions
-            self._ws = None
-            self._executor = SingleThreadedExecutor(context=node.context)
-            self._executor.add_node(node)
-            self.mode = 'executor'
-
-    def wait(self, timeout_ns: int) -> None:
-        """Block until some subscription has data or ``timeout_ns`` passed."""
-        if self._ws is None:
-            self._executor.spin_once(timeout_sec=timeout_ns * 1e-9)
-            return
-        ws = self._ws
-        ws.clear_entities()
-        for _, sub, _ in self._subs:
-            ws.add_subscription(sub.handle)
-        ws.wait(timeout_ns)
-
-    def drain(self, sink: Callable[[str, bytes], None], queued: list[tuple[str, bytes]] | None = None) -> int:
-        """Take everything available from every subscription into ``sink(topic, data)``; returns how many."""
-        n = 0
-        if self._ws is None:
-            items = list(queued or [])
-            if queued:
-                queued.clear()
-            for topic, data in items:
-                sink(topic, data)
-            return len(items)
-        for topic, take, cls in self._handles:
-            while True:
-                got = take(cls, True)
-                if got is None:
-                    break
-                sink(topic, got[0])
-                n += 1
-        return n
-
-    def close(self) -> None:
-        self._stack.close()
-
-
 class Recorder(Node):
     """Subscribes to the graph's topics and writes them to a BagWriter; see the module docstring."""
 
     def __init__(self, composed: bool = False, argv: list[str] | None = None, **kwargs):
         """``composed``: the recorder shares a process and its wait loop with other nodes (the composed cabinet,
-        ``parasync_ros.graph.Loop``): each message is written from its subscription's callback, ``housekeeping``
-        is called from that loop, and ``run`` is not used. ``argv``: the command line (default sys.argv), whose
-        parameter files are checked as ``parasync-sim --check`` checks them."""
+        ``parasync_ros.graph.Loop``) and ``run`` is not used; standalone it records on a Loop of its own. Either
+        way each message is written from its subscription's callback and the loop calls ``housekeeping``.
+        ``argv``: the command line (default sys.argv), whose parameter files are checked as ``parasync-sim
+        --check`` checks them."""
         super().__init__(_NAME, **kwargs)
         self.composed = composed
         r = self._read_parameters(sys.argv if argv is None else argv)
@@ -181,20 +117,15 @@ class Recorder(Node):
         self.last_message = time.monotonic()
         self.first_message: float | None = None
         self._stamped = {t: tp.TYPES[t] in wire.STAMPED_TYPES for t in self.topics}
-        self._queued: list[tuple[str, bytes]] = []
+        self._written = 0                        # bag.message_count when activity was last noted
 
-        subs = []
-        for topic in self.topics:
-            cls = message_class(tp.TYPES[topic])
-            cb = self._write_cb(topic) if self.composed else self._queue_cb(topic)
-            sub = self.create_subscription(cls, topic, cb, self._reader_qos(topic), raw=True)
-            subs.append((topic, sub, cls))
-        self.subs = {topic: sub for topic, sub, _ in subs}
+        self.subs = {topic: self.create_subscription(message_class(tp.TYPES[topic]), topic, self._write_cb(topic),
+                                                     self._reader_qos(topic), raw=True)
+                     for topic in self.topics}
         self.matched: dict[str, int] = {}
-        self._matched_at = 0.0
-        self.takers = None if self.composed else _Takers(self, subs)
+        self.loop: graph.Loop | None = None if self.composed else graph.Loop([self], 'waitset')
         self.events_pub = self.create_publisher(String, tp.EVENTS, to_rclpy(tp.EVENTS_QOS))
-        mode = 'composed' if self.takers is None else self.takers.mode
+        mode = 'composed' if self.loop is None else 'waitset' if self.loop.waitset else 'executor'
         self.get_logger().info(f'recording {len(self.topics)} topics to {self.output} ({mode})')
         self.publish_event({'event': 'recorder_ready', 'node': _NAME, 'output': self.output,
                             'topics': self.topics})
@@ -226,19 +157,24 @@ class Recorder(Node):
         rel = self.stream_reliability if topic in tp.STREAMS else q.reliability
         return to_rclpy(tp.Qos(max(q.depth, self.queue_depth), rel, q.durability))
 
-    def _queue_cb(self, topic: str) -> Callable[[bytes], None]:
-        return lambda data: self._queued.append((topic, data))  # used only in executor fallback mode
-
     def _write_cb(self, topic: str) -> Callable[[bytes], None]:
-        return lambda data: self.write(topic, data)              # composed: written as taken
+        return lambda data: self.write(topic, data)
 
-    def housekeeping(self) -> None:
-        """What ``run`` does besides writing, for a composed recorder (its loop calls this every 50 ms):
-        announce matched publishers, flush a chunk every ``flush_every`` s."""
-        now = time.monotonic()
-        if self.first_message is None and self.bag.message_count:
+    def _note_activity(self, now: float) -> bool:
+        """Whether messages were written since the last call (then ``last_message`` = now)."""
+        if self.bag.message_count == self._written:
+            return False
+        self._written = self.bag.message_count
+        if self.first_message is None:
             self.first_message = now
         self.last_message = now
+        return True
+
+    def housekeeping(self) -> None:
+        """Besides writing (the loop calls this every 50 ms): note activity, announce matched publishers, flush a
+        chunk every ``flush_every`` s."""
+        now = time.monotonic()
+        self._note_activity(now)
         if self.flush_every and now - self._flushed_at >= self.flush_every:
             self._flushed_at = now
             self.bag.flush()
@@ -308,29 +244,19 @@ class Recorder(Node):
             self.stop_reason = reason
 
     def run(self) -> int:
-        """Record until complete, signalled or timed out; closes the bag; returns the exit code."""
-        takers, write = self.takers, self.write
+        """Record until complete, signalled or timed out (standalone); closes the bag; returns the exit code."""
         while not self.stop_reason:
             if _SIGNALLED:
                 self.request_stop(_SIGNALLED[0])
                 break
-            n = takers.drain(write, self._queued)
+            self.loop.pump(WAIT_S)            # what has arrived, written; else a wait for it; housekeeping
             now = time.monotonic()
-            if self.flush_every and now - self._flushed_at >= self.flush_every:
-                self._flushed_at = now
-                self.bag.flush()
-            if now - self._matched_at >= MATCH_CHECK_S:
-                self._matched_at = now
-                self.announce_matched()
-            if n:
-                if self.first_message is None:
-                    self.first_message = now
-                self.last_message = now
+            took = self._note_activity(now)
             if self.stop_on_complete and self.published and self.is_complete():
                 self.completed = True
                 self.request_stop('complete')
                 break
-            if n:
+            if took:
                 if self.batch_s > 0:
                     time.sleep(self.batch_s)  # let messages accumulate: fewer wake-ups, less CPU stolen
                 continue
@@ -341,7 +267,6 @@ class Recorder(Node):
             if not rclpy.ok(context=self.context):
                 self.request_stop('shutdown')
                 break
-            takers.wait(WAIT_NS)
         return self.close()
 
     def close(self) -> int:
@@ -349,8 +274,8 @@ class Recorder(Node):
         if self.bag.closed:
             return self._exit_code()
         try:
-            if self.takers is not None:
-                self.takers.drain(self.write, self._queued)
+            while self.loop is not None and self.loop.take():
+                pass
         except Exception as exc:  # noqa: BLE001 - never lose the bag over a late message
             self.get_logger().error(f'final drain failed: {exc}')
         if not self.completed and self.stop_on_complete and self.published and self.is_complete():
@@ -366,8 +291,6 @@ class Recorder(Node):
             'expect_nodes': json.dumps(self.expect_nodes),
             'topics': json.dumps(self.topics),
         })
-        if self.takers is not None:
-            self.takers.close()
         total = sum(counts.values())
         span = self.last_message - self.first_message if self.first_message is not None else 0.0
         rate = f', {total / span:.0f} msg/s over {span:.2f} s' if span > 0 else ''
@@ -378,38 +301,19 @@ class Recorder(Node):
     def _exit_code(self) -> int:
         return EXIT_TIMEOUT if self.stop_reason == 'timeout' and self.stop_on_complete else EXIT_OK
 
+    def destroy_node(self) -> None:
+        """Close the bag first if it is still open (an error or a signal ended the run)."""
+        if not self.bag.closed:
+            self.close()
+        super().destroy_node()
 
-def main(args: list[str] | None = None) -> int:
+
+def main() -> None:
     """Console script ``recorder_node``: ``recorder_node --ros-args -p output:=run.mcap``."""
-    stop_with_parent()
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    recorder = None
-    code = EXIT_ERROR
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _on_signal)
-    try:
-        recorder = Recorder()
-        code = recorder.run()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        code = recorder.close() if recorder is not None else EXIT_OK
-    except ConfigError as exc:
-        print(f'[recorder] configuration error: {exc}', file=sys.stderr)
-        code = EXIT_CONFIG
-    except Exception as exc:  # noqa: BLE001 - report, close the bag, exit non-zero
-        print(f'recorder: {type(exc).__name__}: {exc}', file=sys.stderr)
-        if recorder is not None:
-            recorder.close()
-        code = EXIT_ERROR
-    finally:
-        if recorder is not None:
-            if not recorder.bag.closed:
-                recorder.close()
-            faulthandler.dump_traceback_later(20.0, exit=True)   # a DDS teardown hang: see parasync_ros.graph.main
-            recorder.destroy_node()
-        rclpy.try_shutdown()
-        faulthandler.cancel_dump_traceback_later()
-    return code
+    graph.main(_NAME, Recorder, Recorder.run, signals=False)
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    main()

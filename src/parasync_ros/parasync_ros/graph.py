@@ -20,6 +20,7 @@ from dataclasses import dataclass, fields
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from parasync_core import topics
@@ -297,17 +298,20 @@ class GraphNode(Node):
             pub.wait_for_all_acked(rclpy.duration.Duration(seconds=5.0))
 
 
-def main(node_name: str, build: Callable[[], GraphNode | tuple[GraphNode, ...]], run: Callable) -> None:
+def main(node_name: str, build: Callable[[], Node | tuple[Node, ...]], run: Callable[..., int | None],
+         signals: bool = True) -> None:
     """Jazzy-style main (ros2/demos talker.py): init, run, clean shutdown; config errors exit 2. ``build`` makes
-    the process's node (or nodes: the composed cabinet), ``run`` gets what it made."""
+    the process's node (or nodes: the composed cabinet), ``run`` gets what it made and returns the exit status
+    (None: 0). ``signals=False``: rclpy installs no SIGINT/SIGTERM handler, the node handles them itself (the
+    recorder closes its bag and exits 0)."""
     params.preflight(sys.argv, node_name)
     stop_with_parent()
-    rclpy.init(args=sys.argv)
+    rclpy.init(args=sys.argv, signal_handler_options=None if signals else SignalHandlerOptions.NO)
     built = None
     code = 0
     try:
         built = build()
-        run(built)
+        code = run(built) or 0
     except ConfigError as exc:
         code = 2
         print(f'[{node_name}] configuration error: {exc}', file=sys.stderr, flush=True)
