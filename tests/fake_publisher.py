@@ -21,7 +21,7 @@ from std_msgs.msg import String
 
 from parasync_core import topics as tp
 
-from parasync_record.qos import to_rclpy
+from parasync_ros.qos import to_rclpy
 
 
 def _wait(cond, timeout: float, node) -> bool:

@@ -255,7 +255,7 @@ def test_qos_yaml_and_rclpy():
     pytest.importorskip('rclpy')
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 
-    from parasync_record.qos import to_rclpy
+    from parasync_ros.qos import to_rclpy
     q = to_rclpy(tp.QOS[tp.EVENTS])
     assert q.depth == 1000 and q.durability == DurabilityPolicy.TRANSIENT_LOCAL
     assert q.reliability == ReliabilityPolicy.RELIABLE

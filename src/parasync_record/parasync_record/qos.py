@@ -1,7 +1,5 @@
-"""QoS of :mod:`parasync_core.topics` as rosbag2 metadata YAML and as rclpy profiles.
-
-:func:`offered_qos_profiles_yaml` is ROS-free; :func:`to_rclpy` imports rclpy when called.
-"""
+"""QoS of :mod:`parasync_core.topics` as rosbag2 metadata YAML (ROS-free; rclpy profiles:
+:func:`parasync_ros.qos.to_rclpy`)."""
 from __future__ import annotations
 
 from typing import Any
@@ -51,18 +49,3 @@ def parse_offered_qos_profiles(text: str) -> list[dict[str, Any]]:
     """The list of profiles in an ``offered_qos_profiles`` YAML string ('' → [])."""
     data = yaml.safe_load(text) if text else None
     return list(data or [])
-
-
-def to_rclpy(qos: Qos):
-    """An ``rclpy.qos.QoSProfile`` (keep last ``depth``) for ``qos``."""
-    _check(qos)
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST,
-        depth=int(qos.depth),
-        reliability=(ReliabilityPolicy.RELIABLE if qos.reliability == 'reliable'
-                     else ReliabilityPolicy.BEST_EFFORT),
-        durability=(DurabilityPolicy.TRANSIENT_LOCAL if qos.durability == 'transient_local'
-                    else DurabilityPolicy.VOLATILE),
-    )

@@ -44,9 +44,10 @@ from parasync_core import wire
 from parasync_core.params.reader import ConfigError, Reader
 from parasync_ros import graph
 from parasync_ros.params import flat_from_node, params_files, redeclare_described
+from parasync_ros.qos import to_rclpy
 
 from .bag_writer import BagWriter
-from .qos import offered_qos_profiles_yaml, to_rclpy
+from .qos import offered_qos_profiles_yaml
 from .recorder_params import RECORDER, check_run
 
 EXIT_OK = 0

@@ -5,12 +5,16 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from parasync_core import topics
 
+_RELIABILITY = {'reliable': ReliabilityPolicy.RELIABLE, 'best_effort': ReliabilityPolicy.BEST_EFFORT}
+_DURABILITY = {'volatile': DurabilityPolicy.VOLATILE, 'transient_local': DurabilityPolicy.TRANSIENT_LOCAL}
+
+
+def to_rclpy(qos: topics.Qos) -> QoSProfile:
+    """A keep-last ``qos.depth`` profile with ``qos``'s reliability and durability (KeyError for others)."""
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=int(qos.depth),
+                      reliability=_RELIABILITY[qos.reliability], durability=_DURABILITY[qos.durability])
+
 
 def profile(topic: str) -> QoSProfile:
     """The graph's QoS for ``topic`` (every publisher and subscriber uses the same profile)."""
-    q = topics.QOS[topic]
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=q.depth,
-        reliability=ReliabilityPolicy.RELIABLE if q.reliability == 'reliable' else ReliabilityPolicy.BEST_EFFORT,
-        durability=(DurabilityPolicy.TRANSIENT_LOCAL if q.durability == 'transient_local'
-                    else DurabilityPolicy.VOLATILE))
+    return to_rclpy(topics.QOS[topic])
