@@ -28,6 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 FAKE = Path(__file__).with_name('fake_publisher.py')   # the test stand-in of a graph node
 TICK = 100_000  # ns, 1e-4 s
 N = 500
+#: Wall seconds any wait here may last — the recorder's no-message timeout, the publisher's wait for the recorder,
+#: the test's for either process: start-up alone takes 1–3 s idle and several times that on a loaded machine,
+#: and a passing test never waits this long.
+PATIENCE = 120.0
 
 
 def ros_env() -> dict[str, str]:
@@ -43,7 +47,7 @@ def ros_env() -> dict[str, str]:
 
 def start_recorder(env, output: Path, *params: str) -> subprocess.Popen:
     args = [sys.executable, '-m', 'parasync_record.recorder_node', '--ros-args', '-p', f'output:={output}',
-            '-p', 'expect_nodes:=[fake]', '-p', 'timeout:=15.0']
+            '-p', 'expect_nodes:=[fake]', '-p', f'timeout:={PATIENCE}']
     for p in params:
         args += ['-p', p]
     return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -51,7 +55,7 @@ def start_recorder(env, output: Path, *params: str) -> subprocess.Popen:
 
 def start_publisher(env, count: int, rate: float = 0.0) -> subprocess.Popen:
     args = [sys.executable, str(FAKE), '--count', str(count), '--rate', str(rate),
-            '--node', 'fake', '--wait', '15']
+            '--node', 'fake', '--wait', str(PATIENCE)]
     return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
@@ -68,7 +72,7 @@ def stop(proc: subprocess.Popen) -> str:
     return proc.output
 
 
-def wait_for_messages(path: Path, n: int, timeout: float = 15.0) -> br.BagInfo:
+def wait_for_messages(path: Path, n: int, timeout: float = PATIENCE) -> br.BagInfo:
     """Poll the growing bag (read as a truncated file) until it holds ≥ n /clock messages."""
     end = time.monotonic() + timeout
     info = None
@@ -113,8 +117,8 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path, reliability):
     rec = start_recorder(env, out, f'stream_reliability:={reliability}')
     pub = start_publisher(env, N)
     try:
-        assert pub.wait(20) == 0, stop(pub) + stop(rec)
-        assert rec.wait(15) == 0, stop(rec)  # exits 0 by itself once the published counts are in
+        assert pub.wait(PATIENCE) == 0, stop(pub) + stop(rec)
+        assert rec.wait(PATIENCE) == 0, stop(rec)  # exits 0 by itself once the published counts are in
     finally:
         rec_out, pub_out = stop(rec), stop(pub)
     info = br.inspect(out)
@@ -126,12 +130,16 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path, reliability):
     events = [(m.log_time_ns, json.loads(m.data.data)) for m in br.read_messages(out, topics=[tp.EVENTS])]
     assert info.counts[tp.EVENTS] == len(events)
     names = [e['event'] for _, e in events]
-    # the recorder's own start-up events, then fake's published (recorder_matched repeats as writers match)
-    assert names[0] == 'recorder_ready' and set(names[1:-1]) == {'recorder_matched'}, names
-    assert events[-1][1] == {'event': 'published', 'node': 'fake', 'counts': {tp.JOINT_STATES: N, tp.CLOCK: N}}
+    # the recorder's own start-up events, then fake's published; recorder_matched repeats as writers match, and
+    # once more where fake's writers leave before the recorder has taken their last samples (acknowledged is
+    # not taken: the reader's history holds them; a best-effort reader acknowledges nothing)
+    end = names.index('published')
+    assert names[0] == 'recorder_ready' and set(names[1:end] + names[end + 1:]) == {'recorder_matched'}, names
+    stamp, published = events[end]
+    assert published == {'event': 'published', 'node': 'fake', 'counts': {tp.JOINT_STATES: N, tp.CLOCK: N}}
     # stamped with the latest /clock taken before it (the last ticks may be taken just after it)
-    assert 0 < events[-1][0] <= (N - 1) * TICK and events[-1][0] % TICK == 0
-    assert events[-2][1]['publishers'][tp.CLOCK] == 1 and events[0][0] == 0
+    assert 0 < stamp <= (N - 1) * TICK and stamp % TICK == 0
+    assert events[end - 1][1]['publishers'][tp.CLOCK] == 1 and events[0][0] == 0
     meta = info.metadata['parasync']
     assert json.loads(meta['completed']) is True and meta['stop_reason'] == 'complete'
     assert json.loads(meta['counts'])[tp.CLOCK] == N
@@ -144,7 +152,7 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path, reliability):
 
 def test_an_unknown_stream_reliability_stops_the_recorder_naming_the_parameter(tmp_path):
     rec = start_recorder(ros_env(), tmp_path / 'x.mcap', 'stream_reliability:=sometimes')
-    out = rec.communicate(timeout=30)[0]
+    out = rec.communicate(timeout=PATIENCE)[0]
     assert rec.returncode != 0 and 'stream_reliability' in out and 'sometimes' in out, out
 
 
@@ -158,7 +166,7 @@ def test_signal_mid_run_closes_a_clean_bag(tmp_path, sig):
     try:
         wait_for_messages(out, 1000)
         rec.send_signal(sig)
-        assert rec.wait(10) == 0
+        assert rec.wait(PATIENCE) == 0
     finally:
         rec_out, _ = stop(rec), stop(pub)
     info = br.inspect(out)
