@@ -188,14 +188,19 @@ def _spans(data: bytes, pos: int) -> list[tuple[int, int]]:
     """(offset of the first double, count) of a JointState's position, velocity and effort, read from the offset
     after its names."""
     spans = []
+    end = len(data)
     for what in _JS_FIELDS:
-        m, pos = _u32(data, pos, f'len({what})')
+        pos = (pos + 3) & ~3
+        if pos + 4 > end:
+            raise _short(f'len({what})', pos + 4, end)
+        m = _U32.unpack_from(data, pos)[0]
+        pos += 4
         if m:
             pos += (pos - _BODY) & 4                # pos is 4-aligned: pad 4 unless already 8-aligned
         spans.append((pos, m))
         pos += 8 * m
-        if pos > len(data):
-            raise _short(f'{m} {what}', pos, len(data))
+        if pos > end:
+            raise _short(f'{m} {what}', pos, end)
     return spans
 
 
@@ -220,9 +225,8 @@ def decode_joint_state(data: bytes) -> tuple[int, list[str], np.ndarray, np.ndar
     else:
         stamp_ns, _, names, pos = _header_and_names(data, 'name')
         _js_cache = (data[12:pos], tuple(names), pos)
-    position, velocity, effort = (np.frombuffer(data, '<f8', m, off).copy() if m else np.empty(0)
-                                  for off, m in _spans(data, pos))
-    return stamp_ns, names, position, velocity, effort
+    p, v, e = [np.frombuffer(data, '<f8', m, off).copy() if m else np.empty(0) for off, m in _spans(data, pos)]
+    return stamp_ns, names, p, v, e
 
 
 def decode_joint_states(msgs: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
