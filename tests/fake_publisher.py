@@ -1,8 +1,10 @@
 """A stand-in for the graph, for the recorder's tests and throughput measurement (rclpy).
 
-Waits until a recorder subscribes and announces (``recorder_matched``) that it matched our writers, publishes ``count`` ticks (/joint_states and /clock, stamps k · tick_ns,
-JointState position[i] = k + i), optionally paced at ``rate`` ticks/s (0: as fast as possible), then the
-stop-protocol event ``{"event": "published", "node": <node>, "counts": {…}}``, and waits for the acks.
+Waits until a recorder subscribes and announces (``recorder_matched``) that it matched our writers, publishes
+``count`` ticks (/joint_states and /clock, stamps k · tick_ns, JointState position[i] = k + i), optionally paced
+at ``rate`` ticks/s (0: as fast as possible), then the stop-protocol event ``{"event": "published", "node":
+<node>, "counts": {…}}``, and waits for the acks. Prints what it did, and the reliability of the readers its
+stream writers matched.
 
     python tests/fake_publisher.py --count 500 --node fake
 """
@@ -63,6 +65,8 @@ def run(count: int, node_name: str = 'fake', tick_ns: int = 100_000, rate: float
                      and all(matched.get(t, 0) >= node.count_publishers(t) for t in (tp.JOINT_STATES, tp.CLOCK)),
                      wait, node):
             raise TimeoutError(f'no recorder subscribed and matched within {wait} s (matched: {matched})')
+        readers = {t: sorted({i.qos_profile.reliability.name.lower()
+                              for i in node.get_subscriptions_info_by_topic(t)}) for t in (tp.JOINT_STATES, tp.CLOCK)}
         names = tp.joint_names(joints)
         js = JointState(name=names, velocity=[0.0] * joints, effort=[0.0] * joints)
         clk = Clock()
@@ -84,7 +88,8 @@ def run(count: int, node_name: str = 'fake', tick_ns: int = 100_000, rate: float
         ev_pub.publish(String(data=json.dumps({'event': 'published', 'node': node_name, 'counts': counts})))
         for p in pubs:
             p.wait_for_all_acked(Duration(seconds=10))
-        return {'count': count, 'elapsed_s': elapsed, 'ticks_per_s': count / elapsed if elapsed else 0.0}
+        return {'count': count, 'elapsed_s': elapsed, 'ticks_per_s': count / elapsed if elapsed else 0.0,
+                'readers': readers}
     finally:
         node.destroy_node()
 

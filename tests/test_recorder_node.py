@@ -45,9 +45,9 @@ def ros_env() -> dict[str, str]:
     return env
 
 
-def start_recorder(env, output: Path, *params: str) -> subprocess.Popen:
+def start_recorder(env, output: Path, *params: str, timeout: float = PATIENCE) -> subprocess.Popen:
     args = [sys.executable, '-m', 'parasync_record.recorder_node', '--ros-args', '-p', f'output:={output}',
-            '-p', 'expect_nodes:=[fake]', '-p', f'timeout:={PATIENCE}']
+            '-p', 'expect_nodes:=[fake]', '-p', f'timeout:={timeout}']
     for p in params:
         args += ['-p', p]
     return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -110,11 +110,11 @@ def assert_consecutive(path: Path, topic: str, n: int, truncated: bool = False) 
         assert (rstamp.sec, rstamp.nanosec) == (stamp.sec, stamp.nanosec)
 
 
-@pytest.mark.parametrize('reliability', ['best_effort', 'reliable'])
-def test_recorder_stops_by_itself_with_every_message(tmp_path, reliability):
+def test_recorder_stops_by_itself_with_every_message(tmp_path):
+    """Reliable stream readers (the default): an unpaced burst arrives whole, whatever the load."""
     env = ros_env()
     out = tmp_path / 'nested' / 'run.mcap'
-    rec = start_recorder(env, out, f'stream_reliability:={reliability}')
+    rec = start_recorder(env, out)
     pub = start_publisher(env, N)
     try:
         assert pub.wait(PATIENCE) == 0, stop(pub) + stop(rec)
@@ -132,7 +132,7 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path, reliability):
     names = [e['event'] for _, e in events]
     # the recorder's own start-up events, then fake's published; recorder_matched repeats as writers match, and
     # once more where fake's writers leave before the recorder has taken their last samples (acknowledged is
-    # not taken: the reader's history holds them; a best-effort reader acknowledges nothing)
+    # not taken: the reader's history holds them)
     end = names.index('published')
     assert names[0] == 'recorder_ready' and set(names[1:end] + names[end + 1:]) == {'recorder_matched'}, names
     stamp, published = events[end]
@@ -148,6 +148,37 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path, reliability):
     assert {t['topic_metadata']['name']: t['message_count'] for t in rb['topics_with_message_count']} == \
         info.counts
     assert json.loads(pub_out.strip().splitlines()[-1])['count'] == N
+    assert json.loads(pub_out.strip().splitlines()[-1])['readers'] == {tp.JOINT_STATES: ['reliable'],
+                                                                      tp.CLOCK: ['reliable']}
+
+
+def test_best_effort_stream_readers_record_what_arrives_and_say_whether_it_is_all(tmp_path):
+    """Best-effort readers are resent nothing: a recorder the machine does not let keep up loses samples in
+    transport (an unpaced 5000-tick burst under load lost up to 15 % of it, late in the burst, with the old wait
+    loop and the graph's alike), never reaches the announced counts and stops on its no-message timeout
+    instead. Either way it records in order, never twice, closes a clean bag and says which it was — exit 0 and
+    completed, or exit 3 and not. Paced, as the lock-step graph paces its streams, a loss is rare."""
+    env = ros_env()
+    out = tmp_path / 'be.mcap'
+    rec = start_recorder(env, out, 'stream_reliability:=best_effort', timeout=30.0)
+    pub = start_publisher(env, N, rate=2000)
+    try:
+        assert pub.wait(PATIENCE) == 0, stop(pub) + stop(rec)
+        code = rec.wait(PATIENCE)
+    finally:
+        rec_out, pub_out = stop(rec), stop(pub)
+    assert json.loads(pub_out.strip().splitlines()[-1])['readers'] == {tp.JOINT_STATES: ['best_effort'],
+                                                                      tp.CLOCK: ['best_effort']}
+    info = br.inspect(out)
+    meta = info.metadata['parasync']
+    assert not info.truncated and json.loads(meta['counts']) == info.counts, rec_out
+    complete = info.counts[tp.CLOCK] == info.counts[tp.JOINT_STATES] == N
+    assert (code, json.loads(meta['completed']), meta['stop_reason']) == \
+        ((0, True, 'complete') if complete else (3, False, 'timeout')), rec_out
+    for topic in (tp.CLOCK, tp.JOINT_STATES):
+        stamps = [m.log_time_ns for m in br.read_messages(out, topics=[topic], decode=False)]
+        assert stamps == sorted(set(stamps)) and all(t % TICK == 0 for t in stamps)
+        assert 0 <= stamps[0] and stamps[-1] < N * TICK
 
 
 def test_an_unknown_stream_reliability_stops_the_recorder_naming_the_parameter(tmp_path):
