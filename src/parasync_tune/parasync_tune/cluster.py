@@ -36,16 +36,22 @@ def client(scheduler: str | None = None, workers: int | None = None) -> Iterator
         yield c
 
 
-def add_arguments(ap) -> None:
-    """The command-line choice of where runs go: ``--workers N``, ``--scheduler ADDRESS`` or ``--serial``."""
+def parse(ap, argv: list[str] | None):
+    """``ap``'s arguments with the options every sweep and tuning command shares: ``--check`` (validate and exit),
+    ``-o`` required otherwise, and where runs go (``--workers N``, ``--scheduler ADDRESS`` or ``--serial``)."""
+    ap.add_argument('--check', action='store_true', help='validate and exit')
     where = ap.add_mutually_exclusive_group()
     where.add_argument('--workers', type=int, help='LocalCluster worker processes (default: one per usable CPU)')
     where.add_argument('--scheduler', help='address of a running Dask scheduler, e.g. tcp://host:8786')
     where.add_argument('--serial', action='store_true', help='run in this process, without Dask')
+    a = ap.parse_args(argv)
+    if not a.check and not a.out:
+        ap.error('-o/--out is required (or --check)')
+    return a
 
 
 def chosen(args):
-    """The client :func:`add_arguments`' options ask for, as a context manager (None: serially, here)."""
+    """The client :func:`parse`'s options ask for, as a context manager (None: serially, here)."""
     return contextlib.nullcontext(None) if args.serial else client(args.scheduler, args.workers)
 
 

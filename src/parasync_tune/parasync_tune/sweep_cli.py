@@ -24,11 +24,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='parasync-sweep', description=__doc__.split('\n')[0])
     ap.add_argument('sweep', help='the sweep description (YAML)')
     ap.add_argument('-o', '--out', help='output directory (new, empty, or this sweep\'s to resume)')
-    ap.add_argument('--check', action='store_true', help='validate and exit')
-    cluster.add_arguments(ap)
-    a = ap.parse_args(argv)
-    if not a.check and not a.out:
-        ap.error('-o/--out is required (or --check)')
+    a = cluster.parse(ap, argv)
     try:
         sw = spec.load(a.sweep)
         points = sweep.check(sw)

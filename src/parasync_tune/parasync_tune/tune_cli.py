@@ -31,11 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--trials', type=int, help='candidates to evaluate (default: the description\'s budget)')
     ap.add_argument('--constraint', action='append', default=[], metavar='KEY=VALUE',
                     help='override one of the description\'s constraints, e.g. phase_margin_deg=30')
-    ap.add_argument('--check', action='store_true', help='validate and exit')
-    cluster.add_arguments(ap)
-    a = ap.parse_args(argv)
-    if not a.check and not a.out:
-        ap.error('-o/--out is required (or --check)')
+    a = cluster.parse(ap, argv)
     try:
         t = tune_spec.load(a.tuning, a.law)
         if a.trials is not None:

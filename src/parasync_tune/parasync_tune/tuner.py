@@ -92,6 +92,11 @@ def statistic(tuning: Tuning, values: Sequence[float]) -> float:
         float(np.quantile(v, tuning.objective.quantile))
 
 
+def ripple_of(tuning: Tuning, rows: list[dict]) -> float:
+    """R: the statistic over the plants of the worst joint's ripple."""
+    return statistic(tuning, [_worst([r], 'ripple.rms') for r in rows])
+
+
 def _worst(rows: list[dict], prefix: str, pick=max) -> float:
     vals = [v for r in rows for k, v in r.items() if k.startswith(prefix + '.')]
     return float(pick(vals)) if vals else math.nan
@@ -101,7 +106,7 @@ def judge(tuning: Tuning, number: int, factors: dict, gains: dict, rows: list[di
           ripple_limit: float | None) -> Judged:
     """A candidate's objective, ripple and constraint values from its rows (module doc)."""
     c = tuning.constraints
-    ripple = statistic(tuning, [max(v for k, v in r.items() if k.startswith('ripple.rms.')) for r in rows])
+    ripple = ripple_of(tuning, rows)
     j = Judged(number, dict(factors), gains, statistic(tuning, [plant_objective(tuning, r) for r in rows]), ripple,
                _worst(rows, 'effort.peak'), _worst(rows, 'effort.rms'),
                sum(1 for r in rows if r['stopped'] or r['diverged']), _worst(rows, 'loop.gain_db', min),
@@ -209,6 +214,5 @@ def ripple_limit(tuning: Tuning, base_rows: list[dict]) -> float | None:
     """R_max: the constraint as given, or that factor times the base gains' own ripple."""
     c = tuning.constraints['ripple_rms']
     if isinstance(c, dict):
-        base = statistic(tuning, [max(v for k, v in r.items() if k.startswith('ripple.rms.')) for r in base_rows])
-        return c['relative'] * base
+        return c['relative'] * ripple_of(tuning, base_rows)
     return c
