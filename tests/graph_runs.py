@@ -65,5 +65,6 @@ def assert_graph_equals_in_process_with_engines(tmp: Path, plant: str, controlle
     assert done.returncode == 0, done.stdout
     g, r = analysis.load_run(bag), runner.run_files(cfgs)
     assert len(g.t) == len(r.t) == 1000
-    for f in ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied'):
+    for f in ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied',
+              'x_true', 'q_true'):
         np.testing.assert_array_equal(getattr(g, f), getattr(r, f), err_msg=f)

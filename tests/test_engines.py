@@ -19,7 +19,8 @@ from parasync_core.sim import batch, runner
 
 from conftest import CONFIG
 
-FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied', 'x_true')
+FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied', 'x_true',
+          'q_true')
 BASE = {'tapmp': [CONFIG / 'tapmp_sim.yaml'], 'par4': [CONFIG / 'par4_sim.yaml', CONFIG / 'par4' / 'case1.yaml']}
 
 

@@ -16,7 +16,7 @@ from parasync_record import analysis, bag_reader
 
 import graph_runs as gr
 
-FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command')
+FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'x_true', 'q_true')
 
 
 SEPARATE = {'graph.deployment': 'separate'}   # one process per node (default: plant + controller composed)
@@ -54,7 +54,7 @@ def test_recorded_counts_equal_the_published_counts(graph_run):
             for topic, n in ev['counts'].items():
                 published[topic] = published.get(topic, 0) + n
     assert {t: counts[t] for t in published} == published
-    assert counts[topics.JOINT_STATES] == 1501 and counts[topics.JOINT_COMMANDS] == 1500
+    assert counts[topics.JOINT_STATES] == counts[topics.TRUTH] == 1501 and counts[topics.JOINT_COMMANDS] == 1500
     assert counts[topics.CLOCK] == 1500 // 100 + 1          # every graph.clock_every = 100 ticks, plus tick N
     assert not bag_reader.inspect(bag).truncated
 
@@ -101,10 +101,13 @@ def test_analysis_of_the_bag_equals_core_metrics_of_the_same_arrays(graph_run):
     r = runner.run_files(cfgs)
     task = platforms.get(r.meta['platform']).task_errors(r.x_ref, r.q_meas, r.meta['rig'])
     expected = metrics.summary(metrics.error_series(r.t, r.q_ref, r.q_meas, task))
+    true = metrics.summary(metrics.error_series(r.t, r.q_ref, r.q_true, r.x_ref - r.x_true))
     got = analysis.analyse(bag)
     for group, stats in expected.items():
         for stat, values in stats.items():
             np.testing.assert_allclose(got[group][stat], values, rtol=1e-12, atol=0)
+            np.testing.assert_allclose(got['true'][group][stat], true[group][stat], rtol=1e-12, atol=0)
+    assert got['true']['ticks'] == 1500
     assert 'Table 1' in out and 'report.md' in out
 
 

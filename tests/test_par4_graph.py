@@ -7,7 +7,8 @@ from parasync_record import analysis
 import graph_runs as gr
 from conftest import CONFIG
 
-FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied')
+FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied', 'x_true',
+          'q_true')
 
 
 def test_par4_graph_run_equals_the_in_process_runner(tmp_path):

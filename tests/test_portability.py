@@ -27,7 +27,8 @@ from conftest import CONFIG, venv_bin
 
 EXPERIMENTS = {'tapmp': [CONFIG / 'tapmp_sim.yaml', CONFIG / 'laws' / 'sc_dc.yaml'],
                'par4': [CONFIG / 'par4_sim.yaml', CONFIG / 'par4' / 'case1.yaml', CONFIG / 'laws' / 'spd_tde.yaml']}
-FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied', 'x_true')
+FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied', 'x_true',
+          'q_true')
 GRAPH_FIELDS = ('t', 'q_meas', 'q_ref', 'qd_ref', 'qdd_ref', 'x_ref', 'xd_ref', 'xdd_ref', 'command', 'applied')
 #: the kernels to force and the CPU flags each needs
 CORETYPES = {'SkylakeX': {'avx512f'}, 'Haswell': {'avx2', 'fma'}, 'Sandybridge': {'avx'}, 'Nehalem': set(),

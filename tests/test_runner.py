@@ -24,7 +24,7 @@ def short(tmp_path, paths, duration=0.05, engine='numpy', **plant):
 
 def test_same_seed_same_arrays_other_seed_other_noise(tmp_path):
     a, b = short(tmp_path, [BASE]), short(tmp_path, [BASE])
-    for f in ('q_meas', 'command', 'applied', 'x_true'):
+    for f in ('q_meas', 'command', 'applied', 'x_true', 'q_true'):
         np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
     c = short(tmp_path, [BASE], seed=2)
     assert not np.array_equal(a.q_meas, c.q_meas)

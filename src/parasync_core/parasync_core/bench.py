@@ -27,7 +27,7 @@ from .setups import RunConfig, load_run
 from .sim import batch, runner
 
 DEFAULT = f'config/{platforms.DEFAULT}_sim.yaml'
-FIELDS = ('q_meas', 'command', 'applied', 'x_true')
+FIELDS = ('q_meas', 'command', 'applied', 'x_true', 'q_true')
 
 
 def with_law(paths: list[str], law: str, seconds: float) -> RunConfig:

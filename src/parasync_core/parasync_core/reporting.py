@@ -133,6 +133,40 @@ def reductions(runs: Sequence[Run], base: int, groups: Sequence[str] = GROUPS) -
     return out
 
 
+# ---------------------------------------------------------------------------------------------------- bases
+
+#: where an error table's numbers come from: what a rig can know, or what only a simulation knows
+BASES = {'encoders': 'the encoder readings (q_d − q, task x_d − FK(q)): the rig\'s view',
+         'true': 'the true state (q_d − q_true, task x_d − x_true): only a simulation has it'}
+
+
+def has_truth(runs: Sequence[Run]) -> bool:
+    """Whether every run carries its true-state statistics (analyse()'s 'true')."""
+    return bool(runs) and all(r.summary.get('true') for r in runs)
+
+
+def on_basis(runs: Sequence[Run], basis: str) -> list[Run]:
+    """The runs with their error groups taken from ``basis`` (:data:`BASES`): 'encoders' as analysed, 'true' from
+    each run's true-state statistics and series (every run must have them: :func:`has_truth`)."""
+    if basis not in BASES:
+        raise ValueError(f'basis must be one of {sorted(BASES)}, got {basis!r}')
+    if basis == 'encoders':
+        return list(runs)
+    if not has_truth(runs):
+        raise ValueError('the true state is not known for every run')
+    out = []
+    for r in runs:
+        true = r.summary['true']
+        summary = {k: v for k, v in r.summary.items() if k not in GROUPS} | {g: true[g] for g in GROUPS if g in true}
+        out.append(Run(r.label, r.law, summary, r.summary.get('true_series')))
+    return out
+
+
+def basis_sentence(basis: str) -> str:
+    """'Errors from <what>.' for a report's text."""
+    return f'Errors from {BASES[basis]}.'
+
+
 # ----------------------------------------------------------------------------------------------------- units
 
 class Axis(NamedTuple):
@@ -382,13 +416,22 @@ def json_run(r: Run, platform: Platform, keys: Sequence[str] = RUN_KEYS, groups:
     d['label'] = r.label
     present = [g for g in groups if s.get(g)]
     d['metrics_si'] = {g: s[g] for g in present}
-    d['metrics_display'] = {}
+    d['metrics_display'] = {g: _display(platform, g, s[g]) for g in present}
     d['units'] = {}
     for g in present:
         ax = axes(platform, g, len(s[g]['std']))
-        d['metrics_display'][g] = {st: [v * a.factor for v, a in zip(s[g][st], ax)] for st in ALL_STATS}
         d['units'][g] = {'si': [a.si for a in ax], 'display': [a.display for a in ax], 'axes': [a.name for a in ax]}
+    true = s.get('true') or {}
+    d['true_ticks'] = true.get('ticks')
+    d['metrics_true_si'] = {g: true[g] for g in groups if g in true}
+    d['metrics_true_display'] = {g: _display(platform, g, true[g]) for g in groups if g in true}
     return d
+
+
+def _display(platform: Platform, group: str, stats: Mapping) -> dict:
+    """Every statistic of one error group in display units."""
+    ax = axes(platform, group, len(stats['std']))
+    return {st: [v * a.factor for v, a in zip(stats[st], ax)] for st in ALL_STATS}
 
 
 def csv_rows(runs: Sequence[Run], reds: Sequence[dict], base: Run, platform: Platform,
@@ -397,14 +440,15 @@ def csv_rows(runs: Sequence[Run], reds: Sequence[dict], base: Run, platform: Pla
     rows = [['kind', 'label', 'law', 'bag', 'baseline', 'group', 'statistic', 'axis', 'value_si', 'si_unit',
              'value_display', 'display_unit']]
     for r in runs:
-        for g in groups:
-            if not r.summary.get(g):
-                continue
-            ax = axes(platform, g, len(r.summary[g]['std']))
-            for s in ALL_STATS:
-                for v, a in zip(r.summary[g][s], ax):
-                    rows.append(['metric', r.label, r.law, r.summary.get('path') or '', '', g, s, a.name, repr(v),
-                                 a.si, repr(v * a.factor), a.display])
+        for kind, stats in (('metric', r.summary), ('metric_true', r.summary.get('true') or {})):
+            for g in groups:
+                if not stats.get(g):
+                    continue
+                ax = axes(platform, g, len(stats[g]['std']))
+                for s in ALL_STATS:
+                    for v, a in zip(stats[g][s], ax):
+                        rows.append([kind, r.label, r.law, r.summary.get('path') or '', '', g, s, a.name, repr(v),
+                                     a.si, repr(v * a.factor), a.display])
     for red in reds:
         r = next(x for x in runs if x.label == red['label'])
         for g in groups:
@@ -424,8 +468,8 @@ def result(out: Path, tables: str, figures: Sequence[Path], baseline: str | None
             'figures': list(figures), 'markdown_tables': tables, 'baseline': baseline}
 
 
-PRIMARY_DATA = ('Errors rebuilt from the bags\' primary data only: joint reference q_d(t_k) and encoder readings '
-                'q(t_k)')
+PRIMARY_DATA = ('Errors rebuilt from primary data only: the joint reference q_d(t_k) and the encoder readings q(t_k) '
+                '(or, where a simulation recorded it, the true state of /parasync/truth)')
 
 
 # ------------------------------------------------------------------------------------ the generic layout
@@ -451,12 +495,16 @@ def write_report(runs: Iterable[Run | Mapping], out_dir: str | Path, figures: bo
     reds = reductions(rs, 0)
     tables = '\n'.join(t for t in (stats_table(rs, g, platform, platform.stats, TITLES[g], 'Run', reds, '.4g')
                                    for g in GROUPS) if t)
+    if has_truth(rs):
+        true = on_basis(rs, 'true')
+        tables += '\n## The true state (simulation only)\n\n' + basis_sentence('true') + '\n\n' + '\n'.join(
+            t for t in (stats_table(true, g, platform, platform.stats, TITLES[g] + ' (true state)', 'Run',
+                                    reductions(true, 0), '.4g') for g in GROUPS) if t)
     figs = [p for p in (error_figure(rs, g, platform, out / FIGURES[g], TITLES[g]) for g in GROUPS)
             if p is not None] if figures else []
     keyed = [((r.label,), r.summary) for r in rs]
     md = [f'# ParaSync run comparison: {platform.title}', '',
-          f'{PRIMARY_DATA}' + ('; task errors are x_d(t_k) − FK(q(t_k))' if platform.task_errors else '')
-          + '. STD, MAE and RMSE over the whole run; synchronization errors e_i − e_(i+1) in the ring of the '
+          f'{PRIMARY_DATA}. ' + basis_sentence('encoders') + ' STD, MAE and RMSE over the whole run; synchronization errors e_i − e_(i+1) in the ring of the '
           'joints.', '', f'Baseline for the reduction rows: **{rs[0].label}**.', '', tables,
           '## Health of the runs', '', health_note(platform), '', health_markdown(keyed, ('Run',), platform),
           *runs_markdown([((r.label, r.law, r.summary.get('scenario') or '—'), r.summary) for r in rs],

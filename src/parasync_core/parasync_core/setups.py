@@ -43,6 +43,8 @@ SHARED = Declarations.of([
           high=1e6),
     Param('graph.timeout', 'double', 30.0, 's', 'wall time without any message before a node gives up', low=1e-3,
           high=1e6),
+    Param('graph.truth', 'bool', True, '', 'the plant also publishes its true joint positions and pose on '
+          '/parasync/truth (simulation only: false leaves the graph with what a rig has)'),
     Param('graph.clock_every', 'integer', 10, '', 'the plant publishes /clock every this many ticks', low=1,
           high=1_000_000),
     Param('graph.mode', 'string', 'lockstep', '', 'lockstep: the plant waits for each command (reproducible bit for '

@@ -12,12 +12,16 @@ import numpy as np
 class TimeSeries:
     """Per-tick records, tick k at t_k = k Ts, k = 0 … N−1 (SI units).
 
-    q_meas     encoder readings at t_k                      (N, n)  m
-    q_ref…     joint reference at t_k and its derivatives   (N, n)  m, m/s, m/s²
-    x_ref…     task reference at t_k and its derivatives    (N, 3)  m, m, rad (and rates)
+    q_meas     encoder readings at t_k                      (N, n)  m or rad
+    q_ref…     joint reference at t_k and its derivatives   (N, n)  m, m/s, m/s² (or rad …)
+    x_ref…     task reference at t_k and its derivatives    (N, m)  the task axes' units (and rates)
     command    controller output answering sample k         (N, n)  command units
-    applied    motor force applied over [t_k, t_(k+1))      (N, n)  N
-    x_true     true task pose at t_k (simulation only)      (N, 3)
+    applied    motor effort applied over [t_k, t_(k+1))     (N, n)  N or N·m
+    x_true     true task pose at t_k (simulation only)      (N, m)  m, rad
+    q_true     true joint positions IK(x_true) at t_k       (N, n)  m or rad (simulation only)
+
+    The true state: None (q_true) where the source has none (bags recorded without the plant's
+    /parasync/truth), NaN rows at ticks a bag lacks it for.
     """
 
     t: np.ndarray
@@ -31,16 +35,18 @@ class TimeSeries:
     command: np.ndarray
     applied: np.ndarray
     x_true: np.ndarray
+    q_true: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
 
     def save(self, path: str | Path) -> None:
         arrays = {f.name: getattr(self, f.name) for f in fields(self) if f.name != 'meta'}
-        np.savez_compressed(path, meta=json.dumps(self.meta), **arrays)
+        np.savez_compressed(path, meta=json.dumps(self.meta),
+                            **{name: a for name, a in arrays.items() if a is not None})
 
     @classmethod
     def load(cls, path: str | Path) -> 'TimeSeries':
         with np.load(path) as z:
-            kw = {f.name: z[f.name] for f in fields(cls) if f.name != 'meta'}
+            kw = {f.name: z[f.name] for f in fields(cls) if f.name != 'meta' and f.name in z.files}
             return cls(meta=json.loads(str(z['meta'])), **kw)
 
     def asdict(self) -> dict:

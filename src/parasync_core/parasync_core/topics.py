@@ -15,6 +15,9 @@ Stamps: tick k is at t_k = k · Ts, carried as integer nanoseconds k · round(Ts
 /reference/task    trajectory_msgs/msg/JointTrajectory  the first point, point j at time_from_start = j · Ts,
                                                   positions/velocities/accelerations (joint q1… / the
                                                   platform's task axes, Platform.task_axes)
+/parasync/truth    sensor_msgs/msg/JointState     plant (simulation only: no rig has it; plant ``publish_truth``),
+                                                  ticks 0 … N: names q1 … qn then the task axes, position = the
+                                                  true joint positions IK(x(t_k)) then the true pose x(t_k)
 /parasync/events   std_msgs/msg/String            every node, JSON objects {"event": …, "node": …, …}
 /diagnostics       diagnostic_msgs/msg/DiagnosticArray  plant, every graph.diagnostics_every ticks: servo loop,
                                                   amplifiers, following error, active faults
@@ -28,6 +31,7 @@ JOINT_STATES = '/joint_states'
 JOINT_COMMANDS = '/joint_commands'
 REFERENCE_JOINT = '/reference/joint'
 REFERENCE_TASK = '/reference/task'
+TRUTH = '/parasync/truth'
 EVENTS = '/parasync/events'
 DIAGNOSTICS = '/diagnostics'
 
@@ -37,6 +41,7 @@ TYPES: dict[str, str] = {
     JOINT_COMMANDS: 'sensor_msgs/msg/JointState',
     REFERENCE_JOINT: 'trajectory_msgs/msg/JointTrajectory',
     REFERENCE_TASK: 'trajectory_msgs/msg/JointTrajectory',
+    TRUTH: 'sensor_msgs/msg/JointState',
     EVENTS: 'std_msgs/msg/String',
     DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
 }
@@ -66,7 +71,7 @@ QOS: dict[str, Qos] = {t: DATA_QOS for t in TYPES} | {CLOCK: CLOCK_QOS, EVENTS: 
 
 #: The per-tick streams (one message per servo tick, /clock every graph.clock_every ticks): what the lock-step
 #: loop's speed depends on. The recorder reads them best-effort by default (recorder ``stream_reliability``).
-STREAMS = (CLOCK, JOINT_STATES, JOINT_COMMANDS)
+STREAMS = (CLOCK, JOINT_STATES, JOINT_COMMANDS, TRUTH)
 
 
 def joint_names(n: int) -> list[str]:
@@ -77,3 +82,8 @@ def joint_names(n: int) -> list[str]:
 def tick_ns(servo_period: float) -> int:
     """One servo period in integer nanoseconds."""
     return round(servo_period * 1e9)
+
+
+def truth_names(n: int, task_axes) -> list[str]:
+    """The names of /parasync/truth: the joints q1 … qn, then the task axes."""
+    return joint_names(n) + list(task_axes)

@@ -3,8 +3,9 @@
 Per servo tick k at sim time t_k = k Ts (``parasync_core.sim``: the plant's ``measure``, the cabinet's ``read``
 and ``drive``, the plant's ``transition`` — the in-process runner's kernels, in its order):
   1. read the encoders through the cabinet (encoder faults, following-error and soft-limit checks);
-  2. publish /clock (every ``graph.clock_every`` ticks) and /joint_states (reading, backward-difference
-     velocity, the force applied over the last period);
+  2. publish /clock (every ``graph.clock_every`` ticks), /joint_states (reading, backward-difference
+     velocity, the force applied over the last period) and, with ``graph.truth``, /parasync/truth (the true joint
+     positions and pose: simulation only, what no rig can publish);
   3. get the command for tick k — lock-step: wait for it (a run is reproducible bit for bit); real time: take
      the newest command that has arrived by the tick's deadline;
   4. pass it through the cabinet (validation, watchdog, DAC, injected faults, e-stop) and advance one period.
@@ -62,6 +63,8 @@ class PlantNode(graph.GraphNode):
         self.clock_pub = self.publisher(Clock, topics.CLOCK)
         self.js_pub = self.publisher(JointState, topics.JOINT_STATES)
         self.js_codec = wire.JointStateCodec(self.names)
+        self.truth_pub = self.publisher(JointState, topics.TRUTH) if self.g.truth else None
+        self.truth_codec = wire.JointStateCodec(topics.truth_names(self.setup.n_joints, self.platform.task_axes))
         self.diag_pub = self.publisher(DiagnosticArray, topics.DIAGNOSTICS)
         self.subscribe(JointState, topics.JOINT_COMMANDS, self.on_command, raw=True)
         self.subscribe(JointTrajectory, topics.REFERENCE_JOINT, self.on_reference, raw=True)
@@ -122,6 +125,10 @@ class PlantNode(graph.GraphNode):
         velocity = (q - q_prev) / self.ts if q_prev is not None else [0.0] * len(q)
         self.js_pub.publish(self.js_codec.encode(k * self.tick_ns, q, velocity, self.rig.plant.state.applied))
         self.count(topics.JOINT_STATES)
+        if self.truth_pub is not None:
+            q_true, x_true = self.rig.truth()
+            self.truth_pub.publish(self.truth_codec.encode(k * self.tick_ns, [*q_true, *x_true]))
+            self.count(topics.TRUTH)
 
     def publish_events(self) -> None:
         for e in self.cabinet.events[self.sent_events:]:
@@ -205,7 +212,8 @@ class PlantNode(graph.GraphNode):
                         f'ready events from {waiting}')
         if self.g.recorder:
             self.wait_for_recorder([topics.CLOCK, topics.JOINT_STATES, topics.JOINT_COMMANDS,
-                                    topics.REFERENCE_JOINT, topics.REFERENCE_TASK, topics.DIAGNOSTICS])
+                                    topics.REFERENCE_JOINT, topics.REFERENCE_TASK, topics.DIAGNOSTICS]
+                                   + [topics.TRUTH] * self.g.truth)
         self.event('run_info', servo_period=self.ts, ticks=self.setup.ticks, n_joints=self.setup.n_joints,
                    platform=self.platform.name, scenario=self.setup.scenario, effort_limit=self.setup.effort_limit,
                    seed=self.setup.seed, mode=self.g.mode, sources=params.params_files(sys.argv),

@@ -14,7 +14,11 @@ Alignment is by tick index, ``k = round(stamp_ns / round(Ts · 1e9))`` (header s
 * ``command[k]`` comes from /joint_commands at t_k, ``applied[k]`` from the effort of /joint_states at
   t_(k+1) (the force applied over [t_k, t_(k+1))); either is NaN where that message is missing — in
   particular ``applied[N−1]`` for an exported bag (see :mod:`parasync_record.export`);
-* ``x_true`` is NaN: the true pose of a simulated plant is not in a bag.
+* ``q_true``, ``x_true``: the plant's /parasync/truth at t_k (simulation only), NaN rows at ticks it lacks;
+  ``q_true`` None and ``x_true`` NaN for a bag without it (a rig's, or ``graph.truth: false``).
+
+The errors are computed twice where the truth is there (:func:`analyse_timeseries`): from the encoder readings,
+as the rig sees it (the top-level groups), and from the true state (``'true'``), as a simulation sees it.
 
 The bag is read by :mod:`parasync_record.bag_reader` (raw CDR per topic) and decoded by
 :mod:`parasync_core.wire` (many JointStates at once, each JointTrajectory chunk as a whole); the errors are
@@ -35,7 +39,7 @@ from parasync_core.timeseries import TimeSeries
 
 from . import bag_reader
 
-DATA_TOPICS = (tp.JOINT_STATES, tp.JOINT_COMMANDS, tp.REFERENCE_JOINT, tp.REFERENCE_TASK, tp.EVENTS)
+DATA_TOPICS = (tp.JOINT_STATES, tp.JOINT_COMMANDS, tp.REFERENCE_JOINT, tp.REFERENCE_TASK, tp.TRUTH, tp.EVENTS)
 
 
 class AnalysisError(ValueError):
@@ -135,6 +139,25 @@ def _reference(msgs: list[bytes], tick: int) -> dict | None:
         raise AnalysisError(f'trajectory points of different lengths: {e}') from None
 
 
+def _truth(stamps: np.ndarray, pos: np.ndarray, tick: int, used: np.ndarray, n: int, m: int,
+           warnings: list[str]) -> tuple[np.ndarray | None, np.ndarray, int]:
+    """q_true (None without /parasync/truth), x_true (NaN rows where it lacks a used tick) and how many used ticks
+    it covers."""
+    if stamps.size == 0:
+        return None, np.full((used.size, m), np.nan), 0
+    if pos.shape[1] != n + m:
+        raise AnalysisError(f'{tp.TRUTH} has {pos.shape[1]} positions, expected {n} joints + {m} task axes')
+    k, _ = _ticks(stamps, tick)
+    u, first = _unique_first(k)
+    p, ok = _lookup(u, used)
+    rows = _gather(pos, first[p], ok, n + m)
+    covered = int(np.count_nonzero(ok))
+    if covered < used.size:
+        warnings.append(f'{tp.TRUTH}: {used.size - covered} of {used.size} used ticks missing '
+                        '(true metrics over the others)')
+    return rows[:, :n], rows[:, n:], covered
+
+
 #: Graph protocol events; everything else the plant announces is the cabinet's (faults, trips, warnings, …).
 PROTOCOL_EVENTS = ('ready', 'recorder_ready', 'recorder_matched', 'run_info', 'controller_info', 'published',
                    'run_complete')
@@ -190,6 +213,7 @@ def load_run(path: str | Path) -> TimeSeries:
     try:
         js_stamps, js_pos, _, js_eff = wire.decode_joint_states(raw[tp.JOINT_STATES])
         cmd_stamps, _, _, cmd_eff = wire.decode_joint_states(raw[tp.JOINT_COMMANDS])
+        truth_stamps, truth_pos, _, _ = wire.decode_joint_states(raw[tp.TRUTH])
     except ValueError as e:
         raise AnalysisError(f'cannot parse JointState messages: {e}') from None
 
@@ -249,6 +273,7 @@ def load_run(path: str | Path) -> TimeSeries:
     command = _gather(cmd_eff, cmd_i[p] if cmd_u.size else p, ok, n)
     p, ok_next = _lookup(js_u, used + 1)
     applied = _gather(js_eff, js_i[p], ok_next, n)
+    q_true, x_true, truth_ticks = _truth(truth_stamps, truth_pos, tick, used, n, x_ref.shape[1], warnings)
     missing_cmd = int(np.count_nonzero(~ok)) if cmd_u.size else int(used.size)
     alignment.update({'used_ticks': int(used.size), 'measurement_without_reference': meas_only,
                       'reference_without_measurement': ref_only, 'ticks_without_command': missing_cmd,
@@ -276,10 +301,10 @@ def load_run(path: str | Path) -> TimeSeries:
             'counts': counts, 'bag_counts': dict(getattr(info, 'counts', None) or {}),
             'has_task_reference': ref_t is not None, 'alignment': alignment, 'warnings': warnings,
             'path': str(path), 'source': 'bag', 'mode': run_info.get('mode', 'lockstep'),
-            'servo': (complete or {}).get('servo') or {}, 'ended': ended,
+            'servo': (complete or {}).get('servo') or {}, 'ended': ended, 'truth_ticks': truth_ticks,
             'cabinet_events': timed(cabinet_events(events), Ts)}
     return TimeSeries(used * Ts, q_meas, q_ref, qd_ref, qdd_ref, x_ref, xd_ref, xdd_ref, command, applied,
-                      np.full(x_ref.shape, np.nan), meta=meta)
+                      x_true, q_true, meta=meta)
 
 
 # ------------------------------------------------------------------------------------------------------ metrics
@@ -308,10 +333,24 @@ def errors_of(ts: TimeSeries) -> metrics.ErrorSeries:
     return metrics.error_series(ts.t, ts.q_ref, ts.q_meas, task)
 
 
+def true_errors_of(ts: TimeSeries) -> metrics.ErrorSeries | None:
+    """The errors of the true state at the ticks it is known for (q_d − q_true, x_d − x_true), None without it."""
+    if ts.q_true is None:
+        return None
+    known = np.isfinite(ts.q_true).all(axis=1) & np.isfinite(ts.x_true).all(axis=1)
+    if np.count_nonzero(known) < 2:
+        return None
+    has_task = platform(ts.meta.get('platform')).task_errors is not None and ts.meta.get('has_task_reference', True)
+    task = ts.x_ref[known] - ts.x_true[known] if has_task else None
+    return metrics.error_series(ts.t[known], ts.q_ref[known], ts.q_true[known], task)
+
+
 def analyse_timeseries(ts: TimeSeries, series: bool = False) -> dict:
     """The :func:`analyse` dict of an already loaded run."""
     err = errors_of(ts)
+    true = true_errors_of(ts)
     out: dict = dict(metrics.summary(err))
+    out['true'] = None if true is None else {'ticks': int(len(true.t)), **metrics.summary(true)}
     Ts = float(ts.meta['servo_period'])
     events = ts.meta.get('cabinet_events', ts.meta.get('events', []))
     health = metrics.health(err.tracking, ts.command, ts.meta.get('command_limit'),
@@ -326,16 +365,19 @@ def analyse_timeseries(ts: TimeSeries, series: bool = False) -> dict:
                 'cabinet_events': events})
     if series:
         out['series'] = err
+        out['true_series'] = true
         out['timeseries'] = ts
     return out
 
 
 def analyse(path: str | Path, series: bool = False) -> dict:
-    """``metrics.summary(error_series(...))`` of a bag, plus law, ticks (used), duration [s] = ticks · Ts.
+    """``metrics.summary(error_series(...))`` of a bag's encoder readings, plus law, ticks (used), duration [s] =
+    ticks · Ts; under 'true' the same statistics of the true state ({'ticks': ticks covered, groups…}; None for a
+    bag without /parasync/truth).
 
     Also servo_period, path, truncated, warnings, alignment, platform, scenario and health
     (:func:`parasync_core.metrics.health` plus the cabinet's trips); with ``series=True`` the
-    :class:`~parasync_core.metrics.ErrorSeries` under 'series' and the loaded TimeSeries under 'timeseries' (for
-    figures; not JSON-serializable).
+    :class:`~parasync_core.metrics.ErrorSeries` under 'series' (encoders) and 'true_series' (true state, or None),
+    the loaded TimeSeries under 'timeseries' (for figures; not JSON-serializable).
     """
     return analyse_timeseries(load_run(path), series=series)

@@ -15,6 +15,7 @@ What is written, per tick k = 0 … N−1 of the TimeSeries (N = ``len(ts.t)``):
                   velocity are empty
 /reference/joint  JointTrajectory chunks of ``chunk_size`` points: header.stamp = t of the first point,
 /reference/task   point j at time_from_start = j · Ts; joint names q1…qn / task names X, Z, B
+/parasync/truth   position = q_true[k] then x_true[k] (the run's true state; only if the TimeSeries has it)
 /parasync/events  run_info, controller_info (t = 0); the cabinet's events (``ts.meta['events']``) at their ticks;
                   one ``published`` per node and run_complete (at t_(N−1))
 
@@ -109,12 +110,15 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
     joint_chunks = _trajectory_chunks(names, ts.q_ref, ts.qd_ref, ts.qdd_ref, tick, chunk_size)
     task_chunks = _trajectory_chunks(list(platform.task_axes), ts.x_ref, ts.xd_ref, ts.xdd_ref, tick, chunk_size)
     n_chunks = -(-N // chunk_size)
+    truth = None if ts.q_true is None else np.hstack([np.asarray(ts.q_true, dtype=float),
+                                                      np.asarray(ts.x_true, dtype=float)])
+    truth_names = tp.truth_names(n, platform.task_axes)
     t_end = (N - 1) * tick
 
     bag = BagWriter(path)
     try:
         for topic, msgtype in tp.TYPES.items():
-            if topic == tp.DIAGNOSTICS:  # live cabinet status: the in-process runner has none to export
+            if topic == tp.DIAGNOSTICS or (topic == tp.TRUTH and truth is None):  # nothing to export
                 continue
             bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
         run_info = {'event': 'run_info', 'node': 'plant', 'servo_period': Ts, 'ticks': N, 'n_joints': n,
@@ -140,7 +144,10 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
                               ns)
             bag.write_message(tp.JOINT_COMMANDS, {'header': _header(ns), 'name': names, 'position': [],
                                                   'velocity': [], 'effort': command[k].tolist()}, ns)
-        published = {'plant': {tp.CLOCK: N, tp.JOINT_STATES: N}, 'controller': {tp.JOINT_COMMANDS: N},
+            if truth is not None:
+                bag.write_message(tp.TRUTH, {'header': _header(ns), 'name': truth_names,
+                                             'position': truth[k].tolist(), 'velocity': [], 'effort': []}, ns)
+        published = {'plant': {tp.CLOCK: N, tp.JOINT_STATES: N, **({tp.TRUTH: N} if truth is not None else {})}, 'controller': {tp.JOINT_COMMANDS: N},
                      'trajectory': {tp.REFERENCE_JOINT: n_chunks, tp.REFERENCE_TASK: n_chunks}}
         for node, counts in published.items():
             bag.write_message(tp.EVENTS, _event(event='published', node=node, counts=counts), t_end)

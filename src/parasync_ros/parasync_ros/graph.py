@@ -159,6 +159,7 @@ class GraphOptions:
     cpu_affinity          'split' (the lock-step process(es) on the first usable CPU, the others elsewhere) | 'none'
     clock_every           /clock every this many ticks: lock-step logic never reads a clock, /clock only drives
                           the nodes' ROS time, and every message wakes every use_sim_time node
+    truth                 the plant publishes its true state on /parasync/truth (simulation only)
     """
 
     recorder: bool
@@ -172,6 +173,7 @@ class GraphOptions:
     wait: str
     deployment: str
     cpu_affinity: str
+    truth: bool
 
     @classmethod
     def read(cls, flat: Flat) -> 'GraphOptions':

@@ -3,7 +3,8 @@
 Columns (SI units, joints and task axes numbered from 1 as in the reports):
 
 - ``<group>.<stat>.<i>``: ``group`` ∈ tracking, synchronization, task (where the platform reports task errors;
-  from the encoder readings, :mod:`parasync_core.metrics`), ``stat`` ∈ mae, rmse, std;
+  from the encoder readings, :mod:`parasync_core.metrics`), ``stat`` ∈ mae, rmse, std; ``true.<group>.<stat>.<i>``
+  the same of the plant's true state (q_d − q_true, x_d − x_true: what the encoders' quantization and noise hide);
 - ``effort.rms.<i>``, ``effort.peak.<i>``: RMS and largest |effort| the amplifiers applied (N or N·m);
 - ``ripple.rms.<i>``: RMS of the tick-to-tick change of the applied effort, √mean((f_k − f_(k−1))²): what the
   encoder quantization and noise become in the amplifier (the cost of stiff gains);
@@ -32,10 +33,12 @@ def row_of(cfg: RunConfig, ts: TimeSeries, linear: bool = False) -> dict[str, An
     platform = cfg.plant.platform
     task = platform.task_errors(ts.x_ref, ts.q_meas, ts.meta['rig']) if platform.task_errors else None
     err = metrics.error_series(ts.t, ts.q_ref, ts.q_meas, task)
+    true = metrics.error_series(ts.t, ts.q_ref, ts.q_true, ts.x_ref - ts.x_true if platform.task_errors else None)
     row: dict[str, Any] = {}
-    for group, stats in metrics.summary(err).items():
-        for stat in STATS:
-            row.update(_columns(f'{group}.{stat}', stats[stat]))
+    for prefix, series in (('', err), ('true.', true)):
+        for group, stats in metrics.summary(series).items():
+            for stat in STATS:
+                row.update(_columns(f'{prefix}{group}.{stat}', stats[stat]))
     f = np.asarray(ts.applied, dtype=float)
     row.update(_columns('effort.rms', metrics.rmse(f)))
     row.update(_columns('effort.peak', np.max(np.abs(f), axis=0)))

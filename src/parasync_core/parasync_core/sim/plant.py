@@ -2,6 +2,8 @@
 
 One servo tick k (period Ts), for every platform:
 
+0. :func:`truth`: the true joint positions IK(x(t_k)) and pose x(t_k) (simulation only: what the recorder keeps
+   beside the encoders);
 1. :func:`measure`: the encoders report q_k = LSB · rint((IK(x(t_k)) + σ z_k) / LSB) (z_k standard normal; σ = 0:
    no noise; LSB = 0: ideal encoder);
 2. the controller answers with command u_k (command units);
@@ -87,6 +89,15 @@ def measure(ps, p, z, q) -> None:
     if p.lsb > 0.0:
         for i in range(n):
             q[i] = p.lsb * rint(q[i] / p.lsb)
+
+
+@kernel
+def truth(ps, p, q, x) -> None:
+    """q, x ← the true joint positions IK(x(t_k)) [m or rad] (the rig's true geometry, what ideal encoders would
+    read) and the first ``len(x)`` entries of the true state, the pose [m, rad]: simulation only, no rig has it."""
+    joint_positions(ps.y, p.body, q)
+    for i in range(x.shape[0]):
+        x[i] = ps.y[i]
 
 
 @kernel

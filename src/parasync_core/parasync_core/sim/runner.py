@@ -45,7 +45,7 @@ def run(cfg: RunConfig, engine: str = 'numpy', reference: Reference | None = Non
     ctl = Controller(cfg.controller, engine)
     widths = noise_width(ps_setup)
     noise, burst = split_noise(pl.NoiseStream(ps_setup.seed, sum(widths)).block(N), widths, n)
-    rec = Record(np.zeros((N, n)), np.zeros((N, n)), np.zeros((N, n)), np.zeros((N, m)))
+    rec = Record(np.zeros((N, n)), np.zeros((N, n)), np.zeros((N, n)), np.zeros((N, m)), np.zeros((N, n)))
     sim = kernels.build(engine, {'simulate': simulate}, law.slots(platform), f'{platform.name}_{law.name}')
     state = pl.start_state(ps_setup)
     args = (state.handle(engine), ps_setup.params.handle(engine), cab.cs, cab.cp, *ctl.args)
@@ -59,7 +59,7 @@ def run(cfg: RunConfig, engine: str = 'numpy', reference: Reference | None = Non
             'source': 'in-process', 'engine': engine, 'events': cab.events, 'cabinet': cab.status(),
             'rig': platform.run_info(ps_setup.params.body)}
     return TimeSeries(ref.t, rec.q_meas, ref.q, ref.qd, ref.qdd, ref.x, ref.xd, ref.xdd, rec.command, rec.applied,
-                      rec.x_true, meta=meta)
+                      rec.x_true, rec.q_true, meta=meta)
 
 
 def run_files(paths: list[str], engine: str = 'numpy') -> TimeSeries:

@@ -1,6 +1,6 @@
 """The servo cycle of the cabinet, tick by tick, as one compiled loop: the in-process runner.
 
-Tick k: record the true pose, measure (encoders), the cabinet's ``read`` checkpoint, the controller's step, the
+Tick k: record the true state (:func:`truth`: pose and joint positions, simulation only), measure (encoders), the cabinet's ``read`` checkpoint, the controller's step, the
 cabinet's ``drive`` checkpoint, the plant's transition — the very kernels the plant and controller nodes call one
 tick at a time, so the graph and the in-process runner give the same numbers bit for bit.
 """
@@ -13,16 +13,18 @@ import numpy as np
 from ..control.controller import control_step
 from ..kernels import kernel
 from .cabinet import C_EVENTS, cabinet_drive, cabinet_read
-from .plant import measure, transition
+from .plant import measure, transition, truth
 
 
 class Record(NamedTuple):
-    """What a run leaves per tick: (N, n) readings, commands, applied efforts; (N, m) true poses."""
+    """What a run leaves per tick: (N, n) readings, commands, applied efforts; (N, m) true poses; (N, n) true joint
+    positions."""
 
     q_meas: np.ndarray
     command: np.ndarray
     applied: np.ndarray
     x_true: np.ndarray
+    q_true: np.ndarray
 
 
 @kernel
@@ -55,6 +57,11 @@ def actuate(ps, p, cs, cp, k: int, u, has_u: bool) -> None:
 
 
 @kernel
+def truth_entry(ps, p, q, x) -> None:
+    truth(ps[0], p[0], q, x)
+
+
+@kernel
 def sense_entry(ps, p, cs, cp, k: int, z, zb, q_ref, has_ref: bool, q) -> None:
     sense(ps[0], p[0], cs[0], cp[0], k, z, zb, q_ref, has_ref, q)
 
@@ -72,13 +79,11 @@ def simulate(hps, hp, hcs, hcp, hctl, hg, hmodel, hrow, ref, noise, burst, q, u,
     noise and of the noise bursts; ``q``, ``u``: (n,) scratch."""
     ps, p, cs, cp, ctl, g, model, row = hps[0], hp[0], hcs[0], hcp[0], hctl[0], hg[0], hmodel[0], hrow[0]
     n = q.shape[0]
-    m = rec.x_true.shape[1]
     N = rec.q_meas.shape[0]
     for k in range(k0, N):
         if cs.events.shape[0] - cs.counters[C_EVENTS] < room:
             return k
-        for i in range(m):
-            rec.x_true[k, i] = ps.y[i]
+        truth(ps, p, rec.q_true[k], rec.x_true[k])
         load_row(ref, k, row)
         sense(ps, p, cs, cp, k, noise[k], burst[k], row.q, True, q)
         for i in range(n):
@@ -103,11 +108,11 @@ class Rig:
         self.engine = engine or setup.engine
         self.plant = Plant(setup, self.engine)
         self.cabinet = Cabinet(setup.safety, setup.n_joints, setup.servo_period, setup.params.lsb, self.engine)
-        self.run = kernels.build(self.engine, {'sense': sense_entry, 'actuate': actuate_entry},
+        self.run = kernels.build(self.engine, {'sense': sense_entry, 'actuate': actuate_entry, 'truth': truth_entry},
                                  setup.platform.kernels, f'{setup.platform.name}_rig')
         self.args = (self.plant.ps, self.plant.p, self.cabinet.cs, self.cabinet.cp)
-        n = setup.n_joints
-        self._zeros = np.zeros(n)
+        self._zeros = np.zeros(setup.n_joints)
+        self.m = setup.platform.task_dims
 
     def sense(self, k: int, z=None, zb=None, q_ref=None) -> np.ndarray:
         """The encoder reading of tick k after the cabinet's checks (a new array)."""
@@ -118,6 +123,12 @@ class Rig:
                           q_ref if has_ref else zeros, has_ref, q)
         self.cabinet.collect()
         return q
+
+    def truth(self) -> tuple[np.ndarray, np.ndarray]:
+        """The true joint positions and pose now (new arrays; :func:`truth`)."""
+        q, x = np.empty(len(self._zeros)), np.empty(self.m)
+        self.run['truth'](self.args[0], self.args[1], q, x)
+        return q, x
 
     def actuate(self, k: int, u=None) -> None:
         """Apply the command of tick k (None: none came) and advance one period."""

@@ -8,7 +8,8 @@ report.md       per case (the run's ``scenario``): tracking-error RMSE per joint
                 rows PD, SPD, SPD–TDE (then any other law), the paper's value in brackets; a health table
                 (divergence, largest error, command saturation, cabinet trips) so an unstable run is never
                 silent; the runs' provenance and cabinet events
-summary.json    every RMSE in rad and degrees, the paper's values, health, provenance
+summary.json    every RMSE in rad and degrees (from the encoders, as 001's experiment; of the true state too where
+                the runs have it), the paper's values, health, provenance
 summary.csv     the same, one value per row
 fig*.png        Figure 7 (desired and measured joint angles), 8/11/13 (tracking errors), 9/12/14
                 (synchronization errors), 10 (control signals), for the runs analysed with series
@@ -97,6 +98,20 @@ def table_markdown(case: str, runs: list[Run], group: str) -> str:
     return '\n'.join(lines) + '\n'
 
 
+def true_markdown(cases: dict[str, list[Run]]) -> list[str]:
+    """The tracking and synchronization RMSE of the true state per case (runs that all have it), [] otherwise."""
+    runs = [r for rs in cases.values() for r in rs]
+    if not reporting.has_truth(runs):
+        return []
+    md = ['## The true state (simulation only)', '', reporting.basis_sentence('true') + ' 001 measured with the '
+          'encoders, so the tables above are the comparable ones; these show what the encoders add.', '']
+    for case, rs in cases.items():
+        true = reporting.on_basis(rs, 'true')
+        md += [f'### {CASES.get(case, (case,))[0]} (true state)', '', table_markdown(case, true, 'tracking'),
+               table_markdown(case, true, 'synchronization')]
+    return md
+
+
 def health_markdown(cases: dict[str, list[Run]]) -> str:
     """One row per run: divergence, largest |e|, command saturation, cabinet trips."""
     platform = reporting.platform_of([r for rs in cases.values() for r in rs])
@@ -139,6 +154,7 @@ def _json(r: Run) -> dict:
     d['rmse_rad'] = {g: s[g]['rmse'] for g in GROUPS}
     d['rmse_deg'] = {g: rmse_deg(r, g).tolist() for g in GROUPS}
     d['paper_deg'] = {g: PAPER.get((s.get('scenario'), g), {}).get(r.law) for g in GROUPS}
+    d['true_rmse_rad'] = {g: s['true'][g]['rmse'] for g in GROUPS} if s.get('true') else None
     return d
 
 
@@ -163,8 +179,9 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
     keyed = lambda what: [((case, label(r)), what(r)) for case, r in ordered]  # noqa: E731
     md = ['# ParaSync run comparison: the 4-DOF parallel robot (001)', '',
           f'{reporting.PRIMARY_DATA} (arm angles); synchronization errors e_i − e_(i+1) in the ring 1-2, 2-3, 3-4, '
-          '4-1 (001 eq. 11). RMSE as 001 eq. 39 over the whole run. Tables 7–8 of 001 repeat Tables 5–6 (a copy '
-          'error in the paper); they are quoted as printed.', '', md_tables, '## Health of the runs', '',
+          '4-1 (001 eq. 11). RMSE as 001 eq. 39 over the whole run. ' + reporting.basis_sentence('encoders')
+          + ' (001\'s Tables 3–8 are its experiments.) Tables 7–8 of 001 repeat Tables 5–6 (a copy error in the '
+          'paper); they are quoted as printed.', '', md_tables, *true_markdown(cases), '## Health of the runs', '',
           reporting.health_note(platform, '°'), '', health_markdown(cases),
           *reporting.runs_markdown(keyed(lambda r: r.summary), ('Case', 'Controller'))]
     md += reporting.servo_markdown(keyed(lambda r: r.summary.get('servo')), ('Case', 'Controller'),
@@ -178,12 +195,13 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
     reporting.write_json(out / 'summary.json', {
         'platform': platform.name, 'units': {'rmse_rad': 'rad', 'rmse_deg': 'deg'},
         'runs': [_json(r) for _, r in ordered], 'figures': [p.name for p in figs]})
-    rows = [['scenario', 'law', 'bag', 'group', 'axis', 'rmse_rad', 'rmse_deg', 'paper_deg']]
+    rows = [['scenario', 'law', 'bag', 'group', 'axis', 'rmse_rad', 'rmse_deg', 'paper_deg', 'true_rmse_rad']]
     for case, r in ordered:
+        true = r.summary.get('true') or {}
         for g in GROUPS:
             paper = PAPER.get((case, g), {}).get(r.law)
             for i, (v, name) in enumerate(zip(r.summary[g]['rmse'], JOINTS if g == 'tracking' else PAIRS)):
                 rows.append([case, r.law, r.summary.get('path') or '', g, name, repr(v), repr(math.degrees(v)),
-                             '' if paper is None else paper[i]])
+                             '' if paper is None else paper[i], repr(true[g]['rmse'][i]) if g in true else ''])
     reporting.write_csv(out / 'summary.csv', rows)
     return reporting.result(out, md_tables, figs, None)

@@ -10,6 +10,11 @@ summary.json    every statistic (STD, MAE, RMSE) in SI units and display units, 
 summary.csv     the same, one value per row (long format)
 fig5_tracking_error.png, fig6_synchronization_error.png, fig7_task_error.png   (runs analysed with series)
 
+Basis: 000's Tables 1–3 and Figures 5–7 are its simulation's (Section 5, no grating named), so they are computed
+from the true state (q_d − q_true, x_d − x_true) when every run has it (in-process runs; bags with
+/parasync/truth); the same tables from the encoder readings follow ("as the rig sees it": what Tables 4–6, the
+experiment's, are made of). Runs without the true state get the encoder tables only, and the report says so.
+
 Baseline: the first run whose law is ``apd_dc`` if some other run is ``sc_dc`` (the paper's comparison),
 otherwise the first run. Every other run gets a row "Reduction (%) (<run> vs <baseline>)" =
 ``metrics.reduction_percent(baseline, run)`` of each STD/MAE column.
@@ -37,7 +42,11 @@ FIGURES = {'tracking': ('fig5_tracking_error.png', 'Figure 5. Tracking error of 
            'synchronization': ('fig6_synchronization_error.png', 'Figure 6. Synchronization error of each motor'),
            'task': ('fig7_task_error.png', 'Figure 7. Tracking error of each drive axis')}
 PANELS = {'tracking': 'motor', 'synchronization': 'motor', 'task': 'axis'}
-NOTES = 'metrics_si in m (task B in rad); metrics_display in µm (B in µrad); STD with ddof = 1'
+NOTES = ('metrics_si in m (task B in rad), from the encoder readings; metrics_true_si from the true state; '
+         'metrics_display / metrics_true_display in µm (B in µrad); STD with ddof = 1')
+#: 000 Tables 1–3 come from its simulation (Section 5): the model's state, not a grating's readings
+BASIS = 'true'
+ENCODERS = ' (encoder readings)'
 
 
 def make_runs(runs: Iterable[Any]) -> list[Run]:
@@ -53,16 +62,33 @@ def baseline_index(runs: list[Run]) -> int:
     return 0
 
 
-def table_markdown(runs: list[Run], group: str, base: int | None = None) -> str:
-    """One of Tables 1–3 as a Markdown table (display units), '' if no run has that group."""
+def table_markdown(runs: list[Run], group: str, base: int | None = None, suffix: str = '') -> str:
+    """One of Tables 1–3 as a Markdown table (display units; ``suffix`` appended to its title), '' if no run has
+    that group."""
     base = baseline_index(runs) if base is None else base
-    return reporting.stats_table(runs, group, reporting.platform_of(runs), STATS, TITLES[group],
+    return reporting.stats_table(runs, group, reporting.platform_of(runs), STATS, TITLES[group] + suffix,
                                  reds=reporting.reductions(runs, base, GROUPS))
 
 
-def tables_markdown(runs: list[Run], base: int | None = None) -> str:
+def tables_markdown(runs: list[Run], base: int | None = None, suffix: str = '') -> str:
     """Tables 1–3 (those with data), separated by blank lines."""
-    return '\n'.join(t for t in (table_markdown(runs, g, base) for g in GROUPS) if t)
+    return '\n'.join(t for t in (table_markdown(runs, g, base, suffix) for g in GROUPS) if t)
+
+
+def basis_of(runs: list[Run]) -> str:
+    """The paper's basis (:data:`BASIS`) if every run has it, else the encoder readings."""
+    return BASIS if reporting.has_truth(runs) else 'encoders'
+
+
+def basis_markdown(runs: list[Run], basis: str, base: int) -> list[str]:
+    """What the tables are computed from; with the true state, the encoder tables after them."""
+    if basis == 'encoders':
+        return [f'{reporting.basis_sentence(basis)} The true state is not known for every run, so the tables '
+                'that 000 computed from its simulation\'s state are shown from the encoders here.', '']
+    return ['## As the rig sees it: the encoder readings', '',
+            f'{reporting.basis_sentence("encoders")} With a grating of resolution LSB the readings carry '
+            'quantization of up to LSB / 2 per motor (and the configured encoder noise); 000\'s experiment '
+            '(Tables 4–6) measured with its grating.', '', tables_markdown(runs, base, ENCODERS)]
 
 
 def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True) -> dict[str, Any]:
@@ -79,20 +105,23 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     base = baseline_index(rs)
-    reds = reporting.reductions(rs, base, GROUPS)
-    tables = tables_markdown(rs, base)
+    basis = basis_of(rs)
+    shown = reporting.on_basis(rs, basis)
+    reds = reporting.reductions(shown, base, GROUPS)
+    tables = tables_markdown(shown, base)
 
     figs: list[Path] = []
     if figures:
         for g in GROUPS:
-            p = reporting.error_figure(rs, g, platform, out / FIGURES[g][0], FIGURES[g][1], PANELS[g])
+            p = reporting.error_figure(shown, g, platform, out / FIGURES[g][0], FIGURES[g][1], PANELS[g])
             if p is not None:
                 figs.append(p)
 
     md = ['# ParaSync run comparison', '',
-          f'{reporting.PRIMARY_DATA}; task errors are x_d(t_k) − FK(q(t_k)). Layout of Zhou et al. (2024), '
-          'Tables 1–3 and Figures 5–7.', '',
+          f'{reporting.PRIMARY_DATA}. Layout of Zhou et al. (2024), Tables 1–3 and Figures 5–7: '
+          f'{reporting.basis_sentence(basis)}', '',
           f'Baseline for the reduction rows: **{rs[base].label}**.', '', tables,
+          *basis_markdown(rs, basis, base),
           *reporting.runs_markdown([((r.label, r.law), r.summary) for r in rs], ('Run', 'Law'))]
     md += reporting.servo_markdown([((r.label,), r.summary.get('servo')) for r in rs], ('Run',))
     md += reporting.events_markdown([((r.label,), e) for r in rs for e in r.summary.get('cabinet_events') or []],
@@ -102,7 +131,7 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
     (out / 'report.md').write_text('\n'.join(md) + '\n', encoding='utf-8')
 
     reporting.write_json(out / 'summary.json', {
-        'baseline': rs[base].label, 'runs': [reporting.json_run(r, platform, groups=GROUPS) for r in rs],
+        'baseline': rs[base].label, 'basis': basis, 'runs': [reporting.json_run(r, platform, groups=GROUPS) for r in rs],
         'reductions_percent': reds, 'display_units': {g: reporting.display_units(platform, g) for g in GROUPS},
         'notes': NOTES, 'figures': [p.name for p in figs]})
     reporting.write_csv(out / 'summary.csv', reporting.csv_rows(rs, reds, rs[base], platform, GROUPS))
