@@ -78,7 +78,7 @@ def test_load_run_round_trip(bags):
         # applied[k] is the effort of tick k+1; the export has no tick N, so applied[N−1] is unknown
         np.testing.assert_array_equal(r.applied[:-1], ts.applied[:-1])
         assert np.isnan(r.applied[-1]).all()
-        assert np.isnan(r.x_true).all()
+        assert np.isnan(r.x_true).all() and r.q_true is None
         m = r.meta
         assert (m['law'], m['rig'], m['servo_period'], m['sources'], m['ticks']) == \
             (law, {'L1': L1}, TS, ['syn.yaml'], N)
@@ -95,7 +95,8 @@ def test_exported_bag_has_graph_topics_stamps_and_events(bags):
     n_chunks = -(-N // CHUNK)
     assert info.counts == {tp.CLOCK: N, tp.JOINT_STATES: N, tp.JOINT_COMMANDS: N, tp.REFERENCE_JOINT: n_chunks,
                            tp.REFERENCE_TASK: n_chunks, tp.EVENTS: 6}
-    assert info.types == {t: m for t, m in tp.TYPES.items() if t != tp.DIAGNOSTICS}  # no live status offline
+    # no live status offline, and no /parasync/truth: the synthetic run has no true joint positions (q_true None)
+    assert info.types == {t: m for t, m in tp.TYPES.items() if t not in (tp.DIAGNOSTICS, tp.TRUTH)}
     tick = tp.tick_ns(TS)
     js, ref, events = [], [], []
     for topic, _, log_ns, msg in bag_reader.read_messages(paths['apd_dc']):
@@ -356,9 +357,11 @@ def test_in_process_runs_through_bags(tmp_path):
         res[law] = got
     out = report.write_report([res['apd_dc'], res['sc_dc']], tmp_path / 'rep', figures=False)
     summary = json.loads(out['json'].read_text(encoding='utf-8'))
-    (red,) = summary['reductions_percent']
+    (red,) = summary['reductions_percent']          # Tables 1–3 are the simulation's: from the true state
+    assert summary['basis'] == 'true'
     np.testing.assert_allclose(red['tracking']['mae'], metrics.reduction_percent(
-        np.array(res['apd_dc']['tracking']['mae']), np.array(res['sc_dc']['tracking']['mae'])), rtol=1e-12)
+        np.array(res['apd_dc']['true']['tracking']['mae']), np.array(res['sc_dc']['true']['tracking']['mae'])),
+        rtol=1e-12)
 
 
 def test_plot_envelope_keeps_every_sample_and_the_extremes():

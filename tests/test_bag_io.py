@@ -63,7 +63,7 @@ def write_bag(out, chunk_size: int = 4096) -> dict[str, int]:
 
 
 EXPECTED = {tp.CLOCK: N, tp.JOINT_STATES: N, tp.JOINT_COMMANDS: 0, tp.REFERENCE_JOINT: 0,
-            tp.REFERENCE_TASK: N // 50, tp.EVENTS: 2, tp.DIAGNOSTICS: 0}
+            tp.REFERENCE_TASK: N // 50, tp.TRUTH: 0, tp.EVENTS: 2, tp.DIAGNOSTICS: 0}
 
 
 @pytest.fixture
