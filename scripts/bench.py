@@ -84,6 +84,7 @@ VARIANTS = {
     'composed': {},
     'separate': {'deployment': 'separate'},
     'composed-unpinned': {'cpu_affinity': 'none'},
+    'composed-no-truth': {'truth': 'false'},      # what /parasync/truth costs the lock-step loop
 }
 
 
