@@ -11,7 +11,8 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     # distributed, optuna and pyarrow have no rosdep keys: they come from pip (requirements.txt).
-    install_requires=['setuptools', 'numpy', 'pyyaml', 'distributed', 'optuna', 'pyarrow', 'matplotlib'],
+    install_requires=['setuptools', 'numpy', 'pyyaml', 'distributed', 'optuna', 'pyarrow', 'matplotlib',
+                      'scipy'],
     zip_safe=True,
     maintainer='ParaSync engineers',
     maintainer_email='parasync@example.com',
@@ -21,6 +22,7 @@ setup(
         'console_scripts': [
             'parasync-sweep = parasync_tune.sweep_cli:main',
             'parasync-tune = parasync_tune.tune_cli:main',
+            'parasync-calibrate = parasync_tune.calibrate_cli:main',
         ],
     },
 )

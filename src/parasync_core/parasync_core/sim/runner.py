@@ -11,7 +11,7 @@ from ..setups import PlantSetup, RunConfig, load_run
 from . import plant as pl
 from .cabinet import Cabinet, events_per_tick
 from .reference import Reference, reference_arrays
-from .servo import Record, simulate
+from .servo import Record, replay as replay_kernel, simulate
 from ..timeseries import TimeSeries
 
 ENGINES = kernels.ENGINES
@@ -60,6 +60,26 @@ def run(cfg: RunConfig, engine: str = 'numpy', reference: Reference | None = Non
             'rig': platform.run_info(ps_setup.params.body)}
     return TimeSeries(ref.t, rec.q_meas, ref.q, ref.qd, ref.qdd, ref.x, ref.xd, ref.xdd, rec.command, rec.applied,
                       rec.x_true, rec.q_true, meta=meta)
+
+
+def replay(setup: PlantSetup, commands: np.ndarray, engine: str = 'numba') -> tuple[np.ndarray, np.ndarray, list]:
+    """The plant of ``setup`` driven open loop by ``commands`` (N, n) [command units; a row with NaN: no command that
+    tick] from its configured start, through its cabinet's drive checkpoint (delay, DAC, faults): the true joint
+    positions (N, n) and poses (N, m) at t_0 … t_(N−1), and the cabinet's events. What a twin's calibration
+    compares with a bag's encoder readings (:mod:`parasync_tune.calibrate`)."""
+    u = np.ascontiguousarray(commands, dtype=float)
+    N, n = u.shape
+    if n != setup.n_joints:
+        raise ValueError(f'commands for {n} joints, the plant has {setup.n_joints}')
+    cab = Cabinet(setup.safety, n, setup.servo_period, setup.params.lsb, engine)
+    kern = kernels.build(engine, {'replay': replay_kernel}, setup.platform.kernels, f'{setup.platform.name}_replay')
+    q, x = np.zeros((N, n)), np.zeros((N, setup.platform.task_dims))
+    args = (pl.start_state(setup).handle(engine), setup.params.handle(engine), cab.cs, cab.cp, u, q, x)
+    k = 0
+    while k < N:
+        k = kern['replay'](*args, k, events_per_tick(n))
+        cab.collect()
+    return q, x, cab.events
 
 
 def run_files(paths: list[str], engine: str = 'numpy') -> TimeSeries:

@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..control.controller import control_step
-from ..kernels import kernel
+from ..kernels import all_finite, kernel
 from .cabinet import C_EVENTS, cabinet_drive, cabinet_read
 from .plant import measure, transition, truth
 
@@ -94,6 +94,22 @@ def simulate(hps, hp, hcs, hcp, hctl, hg, hmodel, hrow, ref, noise, burst, q, u,
         actuate(ps, p, cs, cp, k, u, True)
         for i in range(n):
             rec.applied[k, i] = ps.applied[i]
+    return N
+
+
+@kernel
+def replay(hps, hp, hcs, hcp, u, rec_q, rec_x, k0: int, room: int) -> int:
+    """Ticks k0 … N−1 of a plant driven open loop by recorded commands ``u`` (N, n) through its cabinet's ``drive``
+    checkpoint (a row with a non-finite entry: no command came that tick): ``rec_q``, ``rec_x`` ← the true joint
+    positions and pose at t_k (:func:`~parasync_core.sim.plant.truth`). Returns the next tick, early when fewer
+    than ``room`` rows are left in the cabinet's event buffer (as :func:`simulate`)."""
+    ps, p, cs, cp = hps[0], hp[0], hcs[0], hcp[0]
+    N = rec_q.shape[0]
+    for k in range(k0, N):
+        if cs.events.shape[0] - cs.counters[C_EVENTS] < room:
+            return k
+        truth(ps, p, rec_q[k], rec_x[k])
+        actuate(ps, p, cs, cp, k, u[k], all_finite(u[k]))
     return N
 
 

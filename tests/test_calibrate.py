@@ -1,0 +1,125 @@
+"""parasync-calibrate: a twin fitted to a bag alone recovers the rig's hidden parameters and reproduces its errors."""
+import json
+
+import numpy as np
+import pytest
+
+from parasync_core.setups import load_run
+from parasync_core.sim import runner
+from parasync_record.export import write_timeseries_bag
+from parasync_tune import calibrate, calibrate_cli
+from parasync_tune.variation import Base
+
+from conftest import CONFIG
+
+BASE = [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml')]
+#: the rig's "true" numbers, unknown to the twin (its base files: m2 = 2.03, viscous 0.3/1.2/0.35, κ = 1, a delay of
+#: 1 tick, 20 nm noise)
+HIDDEN = {'plant.body.m2': 2.09, 'plant.viscous[1]': 0.33, 'plant.viscous[2]': 1.1, 'plant.viscous[3]': 0.4,
+          'plant.force_per_command_unit': 0.97, 'plant.command_delay': 2}
+NOISE = 3.0e-8
+FIT = [a for k in HIDDEN for a in ('--fit', k)]
+
+
+@pytest.fixture(scope='module')
+def rig(tmp_path_factory):
+    """A 0.5 s SC–DC run of the hidden rig (its own noise seed), exported as the graph records it."""
+    d = tmp_path_factory.mktemp('rig')
+    short = d / 'short.yaml'
+    short.write_text('/**: {ros__parameters: {duration: 0.5}}\n')
+    hidden = d / 'hidden.yaml'
+    hidden.write_text('plant:\n  ros__parameters:\n    body: {m2: 2.09}\n    viscous: [0.33, 1.1, 0.4]\n'
+                      f'    force_per_command_unit: 0.97\n    command_delay: [2, 2, 2]\n    noise_std: {NOISE}\n    seed: 7\n')
+    ts = runner.run(load_run([*BASE, str(short), str(hidden)]), 'numba')
+    return write_timeseries_bag(ts, d / 'rig.mcap', 'sc_dc'), [*BASE, str(short)]
+
+
+def test_a_twin_calibrated_from_the_bag_recovers_every_hidden_parameter(rig, tmp_path):
+    bag, base = rig
+    out = tmp_path / 'cal'
+    assert calibrate_cli.main([str(bag), '--base', *base, *FIT, '-o', str(out)]) == 0
+    record = json.loads((out / 'calibration.json').read_text(encoding='utf-8'))
+    assert record['follows'] is True
+    for key, true in HIDDEN.items():
+        assert record['values'][key] == pytest.approx(true, rel=0.02), key
+        assert record['values'][key] != record['base'][key]
+    assert record['values']['plant.command_delay'] == 2
+    assert record['noise_std'] == pytest.approx(NOISE, rel=0.02)
+    # the whole experiment with the calibrated twin reproduces the bag's MAE (its own noise stream) within 1 %
+    check = record['closed_loop']
+    for group, bag_mae in check['bag'].items():
+        np.testing.assert_allclose(check['twin'][group], bag_mae, rtol=0.01, err_msg=group)
+        assert np.max(np.abs(np.array(check['base'][group]) / bag_mae - 1)) > 0.2    # uncalibrated: far off
+    text = (out / 'calibrated.yaml').read_text(encoding='utf-8')
+    assert 'm2: 2.0' in text and 'noise_std' in text
+    assert '**The twin follows the rig**' in (out / 'report.md').read_text(encoding='utf-8')
+
+
+def test_a_twin_missing_an_unknown_does_not_follow_and_says_so(rig, tmp_path, capsys):
+    bag, base = rig
+    out = tmp_path / 'cal'
+    assert calibrate_cli.main([str(bag), '--base', *base, '--fit', 'plant.body.m2', '-o', str(out)]) == 3
+    assert 'does not follow' in capsys.readouterr().err
+    record = json.loads((out / 'calibration.json').read_text(encoding='utf-8'))
+    assert record['follows'] is False
+    assert record['stages'][-1]['cost'] > 10 * record['stages'][0]['cost']
+
+
+def test_replaying_the_commands_reproduces_the_run_bit_for_bit(rig):
+    """The twin's replay (open loop, the recorded commands) is the closed-loop run's true state exactly."""
+    _, base = rig
+    cfg = load_run(base)
+    ts = runner.run(cfg, 'numba')
+    for engine in ('numba', 'numpy'):
+        n = len(ts.t) if engine == 'numba' else 300
+        q, x, _ = runner.replay(cfg.plant, ts.command[:n], engine)
+        np.testing.assert_array_equal(q, ts.q_true[:n])
+        np.testing.assert_array_equal(x, ts.x_true[:n])
+
+
+def test_horizons_double_from_the_first_to_the_whole_bag():
+    assert calibrate.horizons(5000, 1e-4) == [100, 200, 400, 800, 1600, 3200, 5000]
+    assert calibrate.horizons(5000, 1e-4, 0.001, 0.05) == [20, 40, 80, 160, 320, 500]
+    assert calibrate.horizons(30, 5e-3) == [20, 30]
+
+
+def test_unknowns_get_ranges_around_the_base_values():
+    base = Base(BASE)
+    m2, delay, c1 = calibrate.unknowns(base, ['plant.body.m2', 'plant.command_delay', 'plant.coulomb[1]'])
+    assert (m2.base, m2.low, m2.high, m2.integer) == (2.03, 2.03 / 5, 2.03 * 5, False)
+    assert (delay.base, delay.low, delay.high, delay.integer) == (1, 0, 2, True)
+    (v,) = calibrate.unknowns(base, ['plant.viscous[2]'], {'plant.viscous[2]': (0.5, 2.0)})
+    assert (v.base, v.low, v.high) == (1.2, 0.5, 2.0)
+    assert c1.base == 0.02
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--fit', 'plant.body.m9'], 'plant.body.m9'),
+    (['--fit', 'controller.gains.sc_dc.D'], 'only plant parameters'),
+    (['--fit', 'plant.viscous'], 'different values'),
+    (['--fit', 'plant.safety.disabled'], 'a number is needed'),
+    (['--fit', 'plant.body.m2', '--bound', 'plant.body.m2=3:4'], 'hold the base value'),
+    (['--fit', 'plant.body.m2', '--bound', 'plant.body.m1=1:9'], '--bound plant.body.m1'),
+    (['--fit', 'plant.body.m2', '--fit', 'plant.body.m2'], 'twice'),
+])
+def test_bad_requests_are_refused_before_any_replay(rig, tmp_path, capsys, args, message):
+    bag, base = rig
+    out = tmp_path / 'cal'
+    assert calibrate_cli.main([str(bag), '--base', *base, *args, '-o', str(out)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count('\n') == 1 and 'Traceback' not in err
+    assert not out.exists()
+
+
+def test_a_bag_of_another_rig_or_an_existing_output_is_refused(rig, tmp_path, capsys):
+    bag, _ = rig
+    par4 = [str(CONFIG / 'par4_sim.yaml'), str(CONFIG / 'laws' / 'spd_tde.yaml')]
+    assert calibrate_cli.main([str(bag), '--base', *par4, '--fit', 'plant.viscous[1]', '-o',
+                               str(tmp_path / 'a')]) == 2
+    assert 'the base files describe' in capsys.readouterr().err
+    (tmp_path / 'b').mkdir()
+    assert calibrate_cli.main([str(bag), '--base', *BASE, '--fit', 'plant.body.m2', '-o', str(tmp_path / 'b')]) == 2
+    assert 'exists' in capsys.readouterr().err
+    assert calibrate_cli.main([str(tmp_path / 'none.mcap'), '--base', *BASE, '--fit', 'plant.body.m2', '-o',
+                               str(tmp_path / 'c')]) == 2
+    assert 'none.mcap' in capsys.readouterr().err
