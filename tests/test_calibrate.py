@@ -29,7 +29,8 @@ def rig(tmp_path_factory):
     short.write_text('/**: {ros__parameters: {duration: 0.5}}\n')
     hidden = d / 'hidden.yaml'
     hidden.write_text('plant:\n  ros__parameters:\n    body: {m2: 2.09}\n    viscous: [0.33, 1.1, 0.4]\n'
-                      f'    force_per_command_unit: 0.97\n    command_delay: [2, 2, 2]\n    noise_std: {NOISE}\n    seed: 7\n')
+                      '    force_per_command_unit: 0.97\n    command_delay: [2, 2, 2]\n'
+                      f'    noise_std: {NOISE}\n    seed: 7\n')
     ts = runner.run(load_run([*BASE, str(short), str(hidden)]), 'numba')
     return write_timeseries_bag(ts, d / 'rig.mcap', 'sc_dc'), [*BASE, str(short)]
 

@@ -147,7 +147,8 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
             if truth is not None:
                 bag.write_message(tp.TRUTH, {'header': _header(ns), 'name': truth_names,
                                              'position': truth[k].tolist(), 'velocity': [], 'effort': []}, ns)
-        published = {'plant': {tp.CLOCK: N, tp.JOINT_STATES: N, **({tp.TRUTH: N} if truth is not None else {})}, 'controller': {tp.JOINT_COMMANDS: N},
+        plant = {tp.CLOCK: N, tp.JOINT_STATES: N, **({tp.TRUTH: N} if truth is not None else {})}
+        published = {'plant': plant, 'controller': {tp.JOINT_COMMANDS: N},
                      'trajectory': {tp.REFERENCE_JOINT: n_chunks, tp.REFERENCE_TASK: n_chunks}}
         for node, counts in published.items():
             bag.write_message(tp.EVENTS, _event(event='published', node=node, counts=counts), t_end)

@@ -1,8 +1,10 @@
 """The servo cycle of the cabinet, tick by tick, as one compiled loop: the in-process runner.
 
-Tick k: record the true state (:func:`truth`: pose and joint positions, simulation only), measure (encoders), the cabinet's ``read`` checkpoint, the controller's step, the
-cabinet's ``drive`` checkpoint, the plant's transition — the very kernels the plant and controller nodes call one
-tick at a time, so the graph and the in-process runner give the same numbers bit for bit.
+Tick k: record the true state (:func:`~parasync_core.sim.plant.truth`: pose and joint positions, simulation only),
+measure (encoders), the cabinet's ``read`` checkpoint, the controller's step, the cabinet's ``drive`` checkpoint,
+the plant's transition — the very kernels the plant and controller nodes call one tick at a time, so the graph and
+the in-process runner give the same numbers bit for bit. :func:`replay` drives the plant open loop with recorded
+commands (a twin's calibration).
 """
 from __future__ import annotations
 

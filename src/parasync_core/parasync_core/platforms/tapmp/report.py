@@ -131,7 +131,8 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
     (out / 'report.md').write_text('\n'.join(md) + '\n', encoding='utf-8')
 
     reporting.write_json(out / 'summary.json', {
-        'baseline': rs[base].label, 'basis': basis, 'runs': [reporting.json_run(r, platform, groups=GROUPS) for r in rs],
+        'baseline': rs[base].label, 'basis': basis,
+        'runs': [reporting.json_run(r, platform, groups=GROUPS) for r in rs],
         'reductions_percent': reds, 'display_units': {g: reporting.display_units(platform, g) for g in GROUPS},
         'notes': NOTES, 'figures': [p.name for p in figs]})
     reporting.write_csv(out / 'summary.csv', reporting.csv_rows(rs, reds, rs[base], platform, GROUPS))
