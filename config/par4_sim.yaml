@@ -32,23 +32,9 @@
 
 plant:
   ros__parameters:
-    body:                         # assumed (001 gives no masses): parasync_core/platforms/par4/dynamics.py
-      arm_mass: 0.7               # kg, aluminium upper arm with hub and elbow fitting
-      arm_com: 0.09               # m from the motor axis
-      arm_inertia: 8.0e-3         # kg·m² about the motor axis (without motor and gear)
-      forearm_mass: 0.2           # kg per chain: two carbon rods, four ball joints, springs
-      elbow_fraction: 0.5         # share of the forearm lumped at the elbow (rest at the platform)
-      plate_mass: 0.8             # kg, plastic travelling plate, parallelogram, end effector
-      plate_inertia: 1.0e-3       # kg·m² for θ
-      payload: 0.0                # kg at the platform (case study 2: 2.0)
-      g: 9.81
-    drive:                        # MR-JE-40A (torque mode) + HG-KN43 400 W + 1:25 gear
-      gear_ratio: 25.0
-      rotor_inertia: 0.371e-4     # kg·m², HG-KN43 catalogue
-      gear_inertia: 0.06e-4       # kg·m² at the gear input (assumed)
-      torque_per_volt: 0.475      # N·m at the motor per V: ±8 V = 3.8 N·m maximum torque (PC13 = 100 %)
-      torque_limit: 3.8           # N·m at the motor, amplifier saturation (= 95 N·m at the arm)
-      counts_per_rev: 16000.0     # encoder counts per motor turn (4000 pulses/rev output ×4)
+    # body.* and drive.*: the robot's own numbers (assumed, 001 gives none), one source for the plant and the
+    # controller's model: parasync_core/platforms/par4/dynamics.py BODY, DRIVE_TRAIN (README "The 4-DOF robot":
+    # 0.7 kg upper arms, 0.2 kg forearm pairs, 0.8 kg plate; MR-JE-40A in torque mode, HG-KN43, 1:25 gear).
     viscous: [6.0, 6.0, 6.0, 6.0]     # N·m·s/rad at the arm, gear + motor (keeps SPD–TDE stable: README "Hazard")
     coulomb: [1.0, 1.0, 1.0, 1.0]     # N·m at the arm (gear no-load torque 0.04 N·m × 25)
     coulomb_velocity: 0.05        # rad/s, smooth sign tanh(q̇ / v_s)
@@ -70,10 +56,8 @@ controller:
     law: spd_tde                  # pd | spd | spd_tde (001); apd_dc | sc_dc | sc_tde (config/laws/*.yaml)
     engine: numba                 # the law's kernels compiled (numpy: run by CPython; the same numbers, tested)
     command_limit: [8.0, 8.0, 8.0, 8.0]   # V: the amplifier's analog torque input range (TDE sees the clipped value)
-    model:                        # the controller's nominal robot (CAD values, no payload): eq. 25 check
-      body: {arm_mass: 0.7, arm_com: 0.09, arm_inertia: 8.0e-3, forearm_mass: 0.2, elbow_fraction: 0.5,
-             plate_mass: 0.8, plate_inertia: 1.0e-3, payload: 0.0, g: 9.81}
-      drive: {gear_ratio: 25.0, rotor_inertia: 0.371e-4, gear_inertia: 0.06e-4, torque_per_volt: 0.475}
+    # model.body.*, model.drive.*: the controller's nominal robot (CAD values, no payload; the eq. 25 check) —
+    # the robot's own numbers (dynamics.py BODY, DRIVE_TRAIN) unless set here
     gains:                        # Table 2, read in V per rad of arm angle (README "Units")
       pd:
         kp: [55.0, 55.0, 53.5, 40.0]          # K_P1 [V/rad]

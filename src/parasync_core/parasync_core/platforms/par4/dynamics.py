@@ -43,15 +43,15 @@ from .kinematics import FK_MAX_ITER, FK_TOL, N_ARMS, forward, jacobian_transpose
 
 WORKSPACE = 68
 
-#: Link masses and inertias [kg, m, kg·m²], assumed (001 gives none). arm_mass 0.50 kg, arm_com 0.09 m,
-#: arm_inertia 6.5·10⁻³ kg·m²: a 181 mm aluminium arm (≈ 15 × 40 mm section, 0.3 kg) with its clamping hub on
-#: the gear shaft (0.2 kg near the axis): m L1²/3 for the bar plus the hub. forearm_mass 0.12 kg per chain: two
-#: 498 mm carbon tubes (≈ 30 g each) with four ball joints and springs. elbow_fraction 0.5: the usual
-#: half-and-half split of a rod with symmetric ends. plate_mass 0.40 kg, plate_inertia 1.0·10⁻³ kg·m²: the
-#: plastic travelling plate with its parallelogram bars and the end effector. payload: case study 2 (2 kg),
-#: lumped at P. (config/par4_sim.yaml sets heavier values, README "The 4-DOF robot".)
-BODY = {'arm_mass': 0.50, 'arm_com': 0.09, 'arm_inertia': 6.5e-3, 'forearm_mass': 0.12, 'elbow_fraction': 0.5,
-        'plate_mass': 0.40, 'plate_inertia': 1.0e-3, 'payload': 0.0, 'g': 9.81}
+#: Link masses and inertias [kg, m, kg·m²], assumed (001 gives none): the one source of the robot's numbers, the
+#: plant's true rig and the controller's nominal model alike unless a file says otherwise (README "The 4-DOF
+#: robot"). arm_mass 0.7 kg, arm_com 0.09 m, arm_inertia 8·10⁻³ kg·m²: a 181 mm aluminium arm (≈ 15 × 40 mm
+#: section, 0.3 kg) with its clamping hub on the gear shaft and the elbow fitting. forearm_mass 0.2 kg per chain:
+#: two 498 mm carbon tubes with four ball joints and springs. elbow_fraction 0.5: the usual half-and-half split of
+#: a rod with symmetric ends. plate_mass 0.8 kg, plate_inertia 1.0·10⁻³ kg·m²: the plastic travelling plate with
+#: its parallelogram bars and the end effector. payload: case study 2 (2 kg), lumped at P.
+BODY = {'arm_mass': 0.7, 'arm_com': 0.09, 'arm_inertia': 8.0e-3, 'forearm_mass': 0.2, 'elbow_fraction': 0.5,
+        'plate_mass': 0.8, 'plate_inertia': 1.0e-3, 'payload': 0.0, 'g': 9.81}
 
 #: One joint's drive train: MR-JE-40A amplifier in torque mode, HG-KN43 400 W motor, 1:25 gear.
 #:
