@@ -135,3 +135,21 @@ def test_par4_report_keeps_the_encoder_tables_and_adds_the_true_state(tmp_path):
     assert f"{np.degrees(s['true']['tracking']['rmse'][0]):.4f} [" in true.split('## Health')[0]
     rows = list(csv.DictReader(open(out['csv'], encoding='utf-8')))
     assert float(rows[0]['true_rmse_rad']) == s['true']['tracking']['rmse'][0]
+
+
+def test_a_graph_without_the_truth_topic_records_what_a_rig_has(tmp_path):
+    """``graph.truth: false``: the plant publishes no /parasync/truth, the run completes as usual, and the analysis
+    has the encoder view only — the same numbers as with the truth on."""
+    import graph_runs as gr
+    from parasync_core import topics
+    from parasync_record import bag_reader
+    cfgs = gr.configs('sc_dc', gr.short_config(tmp_path, 0.05, **{'graph.truth': 'false'}))
+    bag = tmp_path / 'rig.mcap'
+    done = gr.run(bag, cfgs)
+    assert done.returncode == 0, done.stdout
+    assert bag_reader.topic_counts(bag).get(topics.TRUTH, 0) == 0
+    got = analysis.analyse(bag)
+    want = analysis.analyse_timeseries(runner.run_files(cfgs))
+    assert got['true'] is None and want['true'] is not None
+    for group in ('tracking', 'synchronization', 'task'):
+        np.testing.assert_allclose(got[group]['mae'], want[group]['mae'], rtol=1e-12, atol=0)
