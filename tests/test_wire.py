@@ -20,7 +20,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from parasync_core import wire
+from parasync_core import topics, wire
 from parasync_core.wire import JointStateCodec, decode_joint_state, decode_joint_trajectory
 
 NS = 1_000_000_000
@@ -57,6 +57,9 @@ class Ref:
         self.u32(len(ss))
         for s in ss:
             self.string(s)
+
+    def octet(self, v: int) -> None:
+        self.buf.append(v)
 
     def doubles(self, a) -> None:
         a = np.asarray(a, dtype='<f8')
@@ -346,7 +349,8 @@ def test_stamp_of_every_stamped_type(stamp):
     msgs = {'rosgraph_msgs/msg/Clock': Clock(clock=t), 'std_msgs/msg/Header': Header(stamp=t, frame_id='x'),
             'builtin_interfaces/msg/Time': t,
             'sensor_msgs/msg/JointState': js_msg(sec, nsec, 'f', ['a'], [1.0], [], []),
-            'trajectory_msgs/msg/JointTrajectory': jt_msg(sec, nsec, '', ['a'], [([1.0], [], [], [], (0, 1))])}
+            'trajectory_msgs/msg/JointTrajectory': jt_msg(sec, nsec, '', ['a'], [([1.0], [], [], [], (0, 1))]),
+            'diagnostic_msgs/msg/DiagnosticArray': diagnostic_msg(sec, nsec, 'f', [wire.DiagnosticStatus(1, 'x')])}
     assert set(msgs) == wire.STAMPED_TYPES
     for msg in msgs.values():
         assert wire.stamp_ns(serialize_message(msg)) == sec * NS + nsec
@@ -485,6 +489,133 @@ def test_decode_trajectory_truncated_and_garbage():
     huge[off:off + 4] = struct.pack('<I', 2**32 - 1)
     with pytest.raises(ValueError, match='truncated'):
         decode_joint_trajectory(bytes(huge))
+
+
+@SETTINGS
+@given(trajectories(), st.data())
+def test_encode_trajectory_random(case, data):
+    """encode_joint_trajectory writes the reference writer's bytes (rclpy's at every non-padding byte); rclpy reads
+    it back field for field, and the decoder too. Points of one message have equal lengths (efforts included)."""
+    (sec, nsec), frame_id, names, points = case
+    if points and len({len(p[3]) for p in points}) > 1:
+        points = [(*p[:3], p[3][:0], p[4]) for p in points]            # the encoder takes (P, m) arrays only
+    points = [(*p[:4], (p[4][0], p[4][1] % NS)) for p in points]      # and integer ns: nanosec < 1e9
+    counts = [len(points[0][f]) if points else data.draw(st.integers(0, 3)) for f in range(4)]
+    arrays = [np.array([p[f] for p in points], dtype=np.float64).reshape(len(points), counts[f]) for f in range(4)]
+    times = [ts * NS + tn for *_, (ts, tn) in points]
+    enc = wire.encode_joint_trajectory(sec * NS + nsec, names, *arrays[:3], np.array(times, dtype=np.int64),
+                                       arrays[3], frame_id)
+    ref = ref_trajectory(sec, nsec, frame_id, names, points)
+    assert enc == bytes(ref.buf)
+    assert_matches_rmw(ref, serialize_message(jt_msg(sec, nsec, frame_id, names, points)))
+    msg = deserialize_message(enc, JointTrajectory)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id) == (sec, nsec, frame_id)
+    assert list(msg.joint_names) == names and len(msg.points) == len(points)
+    for got, (p, v, a, e, (ts, tn)) in zip(msg.points, points):
+        for field, want in ((got.positions, p), (got.velocities, v), (got.accelerations, a), (got.effort, e)):
+            assert_bits(np.array(field, dtype=np.float64), want)
+        assert (got.time_from_start.sec, got.time_from_start.nanosec) == (ts, tn)
+    check_decode_jt(enc, sec, nsec, names, points)
+
+
+def test_encode_trajectory_refuses_what_it_cannot_write():
+    with pytest.raises(ValueError, match='positions'):
+        wire.encode_joint_trajectory(0, ['a'], [1.0, 2.0])
+    with pytest.raises(ValueError, match='velocities'):
+        wire.encode_joint_trajectory(0, ['a'], [[1.0]], [[1.0], [2.0]])
+    with pytest.raises(ValueError, match='time_from_start'):
+        wire.encode_joint_trajectory(0, ['a'], [[1.0]], time_from_start_ns=[1, 2])
+    with pytest.raises(ValueError, match='int32'):
+        wire.encode_joint_trajectory(0, ['a'], [[1.0]], time_from_start_ns=[2**31 * NS])
+    with pytest.raises(ValueError, match='int32'):
+        wire.encode_joint_trajectory(2**31 * NS, ['a'], [[1.0]])
+
+
+@SETTINGS
+@given(stamp=stamps)
+def test_encode_clock_equals_rclpy(stamp):
+    from rosgraph_msgs.msg import Clock
+    from builtin_interfaces.msg import Time
+
+    sec, nsec = stamp
+    enc = wire.encode_clock(sec * NS + nsec)
+    assert enc == serialize_message(Clock(clock=Time(sec=sec, nanosec=nsec)))   # no padding: exactly equal
+    assert wire.decode('rosgraph_msgs/msg/Clock', enc) == sec * NS + nsec
+
+
+@SETTINGS
+@given(text=st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\x00'), max_size=200))
+def test_encode_string_equals_rclpy(text):
+    from std_msgs.msg import String
+
+    enc = wire.encode_string(text)
+    ref = Ref()
+    ref.string(text)
+    assert enc == bytes(ref.buf)
+    assert_matches_rmw(ref, serialize_message(String(data=text)))
+    assert deserialize_message(enc, String).data == text == wire.decode_string(enc)
+    with pytest.raises(ValueError, match='NUL'):
+        wire.encode_string(text + '\x00')
+
+
+statuses = st.lists(st.builds(wire.DiagnosticStatus, st.integers(0, 255), text, text, text,
+                              st.lists(st.tuples(text, text), max_size=3).map(tuple)), max_size=4)
+
+
+def ref_diagnostics(sec, nsec, frame_id, status) -> Ref:
+    r = Ref()
+    r.time(sec, nsec)
+    r.string(frame_id)
+    r.u32(len(status))
+    for s in status:
+        r.octet(s.level)
+        for t in (s.name, s.message, s.hardware_id):
+            r.string(t)
+        r.u32(len(s.values))
+        for key, value in s.values:
+            r.string(key)
+            r.string(value)
+    return r
+
+
+def diagnostic_msg(sec, nsec, frame_id, status):
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    m = DiagnosticArray(status=[DiagnosticStatus(level=bytes([s.level]), name=s.name, message=s.message,
+                                                 hardware_id=s.hardware_id,
+                                                 values=[KeyValue(key=k, value=v) for k, v in s.values])
+                                for s in status])
+    m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id = sec, nsec, frame_id
+    return m
+
+
+@SETTINGS
+@given(stamp=stamps, frame_id=text, status=statuses)
+def test_diagnostics_both_ways_equal_rclpy(stamp, frame_id, status):
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    sec, nsec = stamp
+    enc = wire.encode_diagnostics(sec * NS + nsec, status, frame_id)
+    ref = ref_diagnostics(sec, nsec, frame_id, status)
+    assert enc == bytes(ref.buf)
+    rmw = serialize_message(diagnostic_msg(sec, nsec, frame_id, status))
+    assert_matches_rmw(ref, rmw)
+    want = wire.Diagnostics(sec * NS + nsec, frame_id, list(status))
+    assert wire.decode_diagnostics(enc) == wire.decode_diagnostics(rmw) == want
+    assert wire.decode('diagnostic_msgs/msg/DiagnosticArray', enc) == want
+    back = deserialize_message(enc, DiagnosticArray)
+    assert [(s.level[0], s.name, s.message, s.hardware_id, tuple((kv.key, kv.value) for kv in s.values))
+            for s in back.status] == [tuple(s) for s in status]
+    for k in range(len(enc)):
+        with pytest.raises(ValueError):
+            wire.decode_diagnostics(enc[:k])
+
+
+def test_a_codec_for_every_type_the_graph_publishes_or_records():
+    assert set(wire.DECODERS) == set(topics.TYPES.values())
+    assert {t for t in topics.TYPES.values() if t != 'std_msgs/msg/String'} <= wire.STAMPED_TYPES
+    with pytest.raises(ValueError, match='level'):
+        wire.encode_diagnostics(0, [wire.DiagnosticStatus(256, 'x')])
 
 
 # ------------------------------------------------------------------------------------ over the middleware

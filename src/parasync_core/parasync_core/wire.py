@@ -1,13 +1,17 @@
-"""The graph's CDR, written once: what the nodes send and take, what the recorder stamps, what the analysis reads.
+"""The graph's CDR, written once: what the nodes send and take, what the recorder and the export write to a bag,
+what the analysis and every bag reader read.
 
-sensor_msgs/JointState (encode, decode one, decode many), trajectory_msgs/JointTrajectory (decode),
-std_msgs/String (decode) and the header stamp of any stamped message, without rclpy: the nodes, the recorder and
-the analysis of a bag all read the bytes here.
+Every message type the graph publishes or records (:data:`DECODERS`), both ways, without rclpy:
+rosgraph_msgs/Clock (:func:`encode_clock`, :func:`stamp_ns`), sensor_msgs/JointState (:class:`JointStateCodec`,
+:func:`decode_joint_state`, :func:`decode_joint_states` for a bag's stream), trajectory_msgs/JointTrajectory
+(:func:`encode_joint_trajectory`, :func:`decode_joint_trajectory`), std_msgs/String (:func:`encode_string`,
+:func:`decode_string`), diagnostic_msgs/DiagnosticArray (:func:`encode_diagnostics`, :func:`decode_diagnostics`)
+and the header stamp of any stamped message (:func:`stamp_ns`).
 
-The nodes publish ``publisher.handle.publish_raw(bytes)`` and take ``subscription.handle.take_message(cls, True)``
-(raw bytes) instead of building rclpy message objects: a typed JointState take costs ≈ 12 µs and a typed
-500-point JointTrajectory several ms, while the functions here take a few µs (JointState) and some tens of µs
-(500 × 3 trajectory chunk).
+The nodes publish bytes (``publisher.publish(bytes)`` is rclpy's ``publish_raw``) and take
+``subscription.handle.take_message(cls, True)`` (raw bytes) instead of building rclpy message objects: a typed
+JointState take costs ≈ 12 µs and a typed 500-point JointTrajectory several ms, while the functions here take a
+few µs (JointState) and some tens of µs (500 × 3 trajectory chunk).
 
 Format: XCDR1 ("plain CDR"), little-endian, encapsulation header ``00 01 00 00``. Every primitive is aligned to
 its size (doubles to 8), counted from the byte *after* the 4-byte header — so in the whole buffer doubles lie at
@@ -24,13 +28,15 @@ numpy + struct; no ROS import.
 from __future__ import annotations
 
 import struct
-from collections.abc import Sequence
-from typing import NamedTuple
+from collections.abc import Callable, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 
-__all__ = ['STAMPED_TYPES', 'JointStateCodec', 'Trajectory', 'decode_joint_state', 'decode_joint_states',
-           'decode_joint_trajectory', 'decode_string', 'stamp_ns']
+__all__ = ['DECODERS', 'STAMPED_TYPES', 'DiagnosticStatus', 'Diagnostics', 'JointStateCodec', 'JointStateData',
+           'Trajectory', 'decode', 'decode_diagnostics', 'decode_joint_state', 'decode_joint_states',
+           'decode_joint_trajectory', 'decode_string', 'encode_clock', 'encode_diagnostics',
+           'encode_joint_trajectory', 'encode_string', 'stamp_ns']
 
 NS = 1_000_000_000
 HEADER = b'\x00\x01\x00\x00'          # CDR_LE encapsulation, options 0
@@ -41,7 +47,7 @@ _MIN_POINT = 4 * 4 + 8                 # a JointTrajectoryPoint with four empty 
 #: Types whose serialized form starts with a Time (directly or as header.stamp): :func:`stamp_ns` reads it.
 STAMPED_TYPES = frozenset({
     'rosgraph_msgs/msg/Clock', 'sensor_msgs/msg/JointState', 'trajectory_msgs/msg/JointTrajectory',
-    'std_msgs/msg/Header', 'builtin_interfaces/msg/Time'})
+    'diagnostic_msgs/msg/DiagnosticArray', 'std_msgs/msg/Header', 'builtin_interfaces/msg/Time'})
 
 
 # ---------------------------------------------------------------------------------------------- encoding
@@ -57,6 +63,61 @@ def _cdr_string(s: str, off: int) -> tuple[bytes, int]:
 
 def _seq(x) -> Sequence[float]:
     return x.tolist() if isinstance(x, np.ndarray) else x
+
+
+def _time(ns: int) -> bytes:
+    """builtin_interfaces/Time (or Duration) of integer nanoseconds: divmod(ns, 1e9) as int32 sec, uint32
+    nanosec (``stamps.time_msg``); ValueError if the seconds do not fit an int32."""
+    sec, nsec = divmod(int(ns), NS)
+    if not -2**31 <= sec < 2**31:
+        raise ValueError(f'time {ns} ns not encodable: {sec} s does not fit an int32')
+    return _STAMP.pack(sec, nsec)
+
+
+class _Out:
+    """A growing XCDR1 buffer (header written) for the messages encoded field by field."""
+
+    def __init__(self) -> None:
+        self.buf = bytearray(HEADER)
+
+    def u32(self, v: int) -> None:
+        self.buf += b'\x00' * (-len(self.buf) % 4) + _U32.pack(v)
+
+    def time(self, ns: int) -> None:
+        self.buf += b'\x00' * (-len(self.buf) % 4) + _time(ns)
+
+    def string(self, s: str) -> None:
+        self.buf += _cdr_string(s, len(self.buf))[0]
+
+    def strings(self, ss: Sequence[str]) -> None:
+        self.u32(len(ss))
+        for s in ss:
+            self.string(s)
+
+    def octet(self, v: int) -> None:
+        self.buf.append(v)
+
+
+def _names_block(frame_id: str, names: Sequence[str]) -> tuple[bytes, int]:
+    """Bytes 12 … of a message starting ``std_msgs/Header header, string[] names`` after the stamp (frame_id, the
+    names' count, the names; unpadded at the end), and the buffer offset after them."""
+    prefix, off = _cdr_string(frame_id, _BODY + 8)
+    prefix += b'\x00' * (-off % 4) + _U32.pack(len(names))
+    off += -off % 4 + 4
+    for s in names:
+        b, off = _cdr_string(s, off)
+        prefix += b
+    return prefix, off
+
+
+def encode_clock(stamp_ns: int) -> bytes:
+    """Serialized rosgraph_msgs/Clock: builtin_interfaces/Time clock = divmod(stamp_ns, 1e9)."""
+    return HEADER + _time(stamp_ns)
+
+
+def encode_string(text: str) -> bytes:
+    """Serialized std_msgs/String (ValueError for text containing NUL, which CDR strings cannot hold)."""
+    return HEADER + _cdr_string(text, _BODY)[0]
 
 
 class JointStateCodec:
@@ -75,27 +136,13 @@ class JointStateCodec:
     def __init__(self, names: Sequence[str], frame_id: str = '') -> None:
         self.names = list(names)
         self.frame_id = frame_id
-        prefix, off = _cdr_string(frame_id, _BODY + 8)
-        prefix += b'\x00' * (-off % 4) + _U32.pack(len(self.names))
-        off += -off % 4 + 4
-        for s in self.names:
-            b, off = _cdr_string(s, off)
-            prefix += b
-        self.prefix = prefix                           # buffer bytes 12 … end of the names (unpadded)
-        self._end = off
+        self.prefix, self._end = _names_block(frame_id, self.names)   # buffer bytes 12 … end of the names
         self._structs: dict[tuple[int, int, int], struct.Struct] = {}
 
     def _struct(self, key: tuple[int, int, int]) -> struct.Struct:
-        fmt, off = f'<4siI{len(self.prefix)}s', self._end
-        for m in key:
-            pad = -off % 4
-            fmt += f'{pad}xI' if pad else 'I'
-            off += pad + 4
-            if m:
-                pad = -(off - _BODY) % 8
-                fmt += f'{pad}x{m}d' if pad else f'{m}d'
-                off += pad + 8 * m
-        s = self._structs[key] = struct.Struct(fmt)
+        start = self._end + -self._end % 4
+        s = self._structs[key] = struct.Struct(f'<4siI{len(self.prefix)}s{start - self._end}x'
+                                               + _seqs_format(start, key))
         return s
 
     def encode(self, stamp_ns: int, position: Sequence[float] | np.ndarray = (),
@@ -113,6 +160,137 @@ class JointStateCodec:
             return st.pack(HEADER, sec, nsec, self.prefix, key[0], *p, key[1], *v, key[2], *e)
         except struct.error as exc:
             raise ValueError(f'JointState not encodable (stamp {stamp_ns} ns, lengths {key}): {exc}') from None
+
+
+def _seqs_layout(start: int, counts: Sequence[int]) -> tuple[list[int], list[int], int]:
+    """Count offsets, first-double offsets and end of consecutive float64 sequences of ``counts`` elements at
+    buffer offset ``start`` (4-aligned): pure arithmetic, nothing read."""
+    pos, cnt, dat = start, [], []
+    for m in counts:
+        cnt.append(pos)
+        pos += 4
+        if m:
+            pos += (pos - _BODY) & 4
+        dat.append(pos)
+        pos += 8 * m
+    return cnt, dat, pos
+
+
+def _seqs_format(start: int, counts: Sequence[int]) -> str:
+    """struct format (no byte order) of those sequences: per sequence its count, padding and doubles."""
+    cnt, dat, _ = _seqs_layout(start, counts)
+    return ''.join(f'I{d - c - 4}x{m}d' for c, d, m in zip(cnt, dat, counts))
+
+
+def _as_rows(a, n: int, what: str) -> np.ndarray:
+    """``a`` as an (n, m) float64 array (None or empty: m = 0)."""
+    if a is None or (np.size(a) == 0 and np.ndim(a) < 2):
+        return np.empty((n, 0))
+    a = np.asarray(a, dtype=np.float64)
+    if a.ndim != 2 or len(a) != n:
+        raise ValueError(f'JointTrajectory {what} must be ({n}, m), got shape {a.shape}')
+    return a
+
+
+def encode_joint_trajectory(stamp_ns: int, names: Sequence[str], positions, velocities=None, accelerations=None,
+                            time_from_start_ns=None, efforts=None, frame_id: str = '') -> bytes:
+    """Serialized trajectory_msgs/JointTrajectory (layout: :func:`decode_joint_trajectory`).
+
+    ``positions`` (P, m) float64 gives the number of points; ``velocities``, ``accelerations``, ``efforts`` are
+    (P, m_i) or None (empty in every point), ``time_from_start_ns`` (P,) integer ns (None: all 0). One cached
+    Struct per point layout (two alternate: a point's phase mod 8 flips with its length).
+    """
+    pos = np.asarray(positions, dtype=np.float64)
+    if pos.ndim != 2:
+        raise ValueError(f'JointTrajectory positions must be (P, m), got shape {pos.shape}')
+    P = len(pos)
+    fields = [pos] + [_as_rows(a, P, w) for a, w in ((velocities, 'velocities'), (accelerations, 'accelerations'),
+                                                      (efforts, 'efforts'))]
+    times = np.zeros(P, dtype=np.int64) if time_from_start_ns is None else np.asarray(time_from_start_ns)
+    if times.shape != (P,):
+        raise ValueError(f'JointTrajectory time_from_start_ns must be ({P},), got shape {times.shape}')
+    counts = tuple(f.shape[1] for f in fields)
+    prefix, off = _names_block(frame_id, names)
+    off += -off % 4
+    head = HEADER + _time(stamp_ns) + prefix + b'\x00' * (off - len(prefix) - 12) + _U32.pack(P)
+    return head + _points(off + 4, counts, np.hstack(fields), _durations(times))
+
+
+def _durations(ns: np.ndarray) -> np.ndarray:
+    """(P, 8) bytes of builtin_interfaces/Duration per integer-ns value (as :func:`_time`)."""
+    sec, nsec = np.divmod(ns.astype(np.int64), NS)
+    if sec.size and not (-2**31 <= sec.min() and sec.max() < 2**31):
+        raise ValueError('time_from_start not encodable: seconds do not fit an int32')
+    out = np.empty((len(ns), 2), dtype='<u4')
+    out[:, 0] = sec.astype('<i4').view('<u4')
+    out[:, 1] = nsec
+    return out.view(np.uint8)
+
+
+def _points(start: int, counts: tuple[int, ...], values: np.ndarray, durations: np.ndarray) -> bytes:
+    """The JointTrajectoryPoints from buffer offset ``start`` (4-aligned), every one with ``counts``: each point's
+    layout depends only on its offset mod 8 (:func:`_seqs_layout`), so the bytes of counts, doubles ``values``
+    (P, Σ counts) and ``durations`` (P, 8) are scattered to their positions phase by phase."""
+    P = len(values)
+    offs, phases, rel = np.empty(P, dtype=np.int64), np.empty(P, dtype=np.int64), {}
+    off = start
+    for k in range(P):
+        ph = off % 8
+        if ph not in rel:
+            cnt, dat, end = _seqs_layout(off, counts)
+            rel[ph] = (np.concatenate([np.arange(c, c + 4) for c in cnt]) - off,
+                       np.concatenate([np.arange(d, d + 8 * m) for d, m in zip(dat, counts)]).astype(np.int64) - off,
+                       np.arange(end, end + 8) - off, end + 8 - off)
+        offs[k], phases[k] = off - start, ph
+        off += rel[ph][3]
+    buf = np.zeros(off - start, dtype=np.uint8)
+    count_bytes = np.frombuffer(struct.pack(f'<{len(counts)}I', *counts), dtype=np.uint8)
+    double_bytes = np.ascontiguousarray(values, dtype='<f8').view(np.uint8).reshape(P, 8 * sum(counts))
+    for ph, (c, d, t, _) in rel.items():
+        rows = np.flatnonzero(phases == ph)
+        base = offs[rows][:, None]
+        buf[base + c] = count_bytes
+        buf[base + d] = double_bytes[rows]
+        buf[base + t] = durations[rows]
+    return buf.tobytes()
+
+
+class DiagnosticStatus(NamedTuple):
+    """diagnostic_msgs/DiagnosticStatus: level (OK 0, WARN 1, ERROR 2, STALE 3), texts, key-value pairs."""
+
+    level: int
+    name: str
+    message: str = ''
+    hardware_id: str = ''
+    values: tuple[tuple[str, str], ...] = ()
+
+
+class Diagnostics(NamedTuple):
+    """A decoded diagnostic_msgs/DiagnosticArray: header stamp [ns], frame_id, statuses."""
+
+    stamp_ns: int
+    frame_id: str
+    status: list[DiagnosticStatus]
+
+
+def encode_diagnostics(stamp_ns: int, status: Sequence[DiagnosticStatus], frame_id: str = '') -> bytes:
+    """Serialized diagnostic_msgs/DiagnosticArray: Header, then per status byte level, strings name, message,
+    hardware_id and KeyValue[] values (string key, string value)."""
+    out = _Out()
+    out.time(stamp_ns)
+    out.string(frame_id)
+    out.u32(len(status))
+    for s in status:
+        if not 0 <= s.level < 256:
+            raise ValueError(f'diagnostic level must be a byte, got {s.level}')
+        out.octet(s.level)
+        for text in (s.name, s.message, s.hardware_id):
+            out.string(text)
+        out.u32(len(s.values))
+        for key, value in s.values:
+            out.string(key)
+            out.string(value)
+    return bytes(out.buf)
 
 
 # ---------------------------------------------------------------------------------------------- decoding
@@ -207,8 +385,19 @@ def _spans(data: bytes, pos: int) -> list[tuple[int, int]]:
 _js_cache: tuple[bytes, tuple[str, ...], int] | None = None   # (buffer bytes 12…names end, names, end)
 
 
-def decode_joint_state(data: bytes) -> tuple[int, list[str], np.ndarray, np.ndarray, np.ndarray]:
-    """(stamp_ns, names, position, velocity, effort) of a serialized sensor_msgs/JointState.
+class JointStateData(NamedTuple):
+    """A decoded sensor_msgs/JointState: header stamp [ns], names, float64 position, velocity, effort."""
+
+    stamp_ns: int
+    names: list[str]
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+def decode_joint_state(data: bytes) -> JointStateData:
+    """The :class:`JointStateData` (stamp_ns, names, position, velocity, effort) of a serialized
+    sensor_msgs/JointState.
 
     Layout: see ``JointStateCodec``. Any frame_id (dropped), names and sequence lengths; the arrays are
     fresh writable float64 copies (length 0 for an empty field). The bytes from frame_id to the end of the
@@ -226,7 +415,7 @@ def decode_joint_state(data: bytes) -> tuple[int, list[str], np.ndarray, np.ndar
         stamp_ns, _, names, pos = _header_and_names(data, 'name')
         _js_cache = (data[12:pos], tuple(names), pos)
     p, v, e = [np.frombuffer(data, '<f8', m, off).copy() if m else np.empty(0) for off, m in _spans(data, pos)]
-    return stamp_ns, names, p, v, e
+    return JointStateData(stamp_ns, names, p, v, e)
 
 
 def decode_joint_states(msgs: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -277,15 +466,8 @@ def decode_joint_states(msgs: Sequence[bytes]) -> tuple[np.ndarray, np.ndarray, 
 def _point_layout(start: int, counts: Sequence[int]) -> tuple[list[int], list[int], int]:
     """Count offsets, first-double offsets and end of a JointTrajectoryPoint at buffer offset ``start``
     (4-aligned) whose four sequences have ``counts`` elements (pure arithmetic, nothing read)."""
-    pos, cnt, dat = start, [], []
-    for m in counts:
-        cnt.append(pos)
-        pos += 4
-        if m:
-            pos += (pos - _BODY) & 4
-        dat.append(pos)
-        pos += 8 * m
-    return cnt, dat, pos + 8                        # + builtin_interfaces/Duration time_from_start
+    cnt, dat, end = _seqs_layout(start, counts)
+    return cnt, dat, end + 8                        # + builtin_interfaces/Duration time_from_start
 
 
 class Trajectory(NamedTuple):
@@ -428,3 +610,49 @@ def decode_joint_trajectory(data: bytes) -> Trajectory:
     if out is None:
         out = _trajectory_slow(data, start, n_points)
     return Trajectory(stamp_ns, names, *out)
+
+
+def decode_diagnostics(data: bytes) -> Diagnostics:
+    """The :class:`Diagnostics` of a serialized diagnostic_msgs/DiagnosticArray (layout:
+    :func:`encode_diagnostics`; ValueError on truncated or corrupt input)."""
+    data = _bytes(data)
+    stamp = stamp_ns(data)
+    frame_id, pos = _string(data, 12, 'header.frame_id')
+    n, pos = _u32(data, pos, 'len(status)')
+    if n > len(data) - pos:
+        raise _short(f'{n} status', pos + n, len(data))
+    status = []
+    for i in range(n):
+        if pos >= len(data):
+            raise _short(f'status[{i}].level', pos + 1, len(data))
+        level, pos = data[pos], pos + 1
+        texts = []
+        for field in ('name', 'message', 'hardware_id'):
+            text, pos = _string(data, pos, f'status[{i}].{field}')
+            texts.append(text)
+        m, pos = _u32(data, pos, f'len(status[{i}].values)')
+        if 8 * m > len(data) - pos:
+            raise _short(f'{m} status[{i}].values', pos + 8 * m, len(data))
+        values = []
+        for j in range(m):
+            key, pos = _string(data, pos, f'status[{i}].values[{j}].key')
+            value, pos = _string(data, pos, f'status[{i}].values[{j}].value')
+            values.append((key, value))
+        status.append(DiagnosticStatus(level, *texts, tuple(values)))
+    return Diagnostics(stamp, frame_id, status)
+
+
+#: The decoder of every message type the graph publishes or records, by ROS type name (Clock: its stamp [ns]).
+DECODERS: dict[str, Callable[[bytes], Any]] = {
+    'rosgraph_msgs/msg/Clock': stamp_ns,
+    'sensor_msgs/msg/JointState': decode_joint_state,
+    'trajectory_msgs/msg/JointTrajectory': decode_joint_trajectory,
+    'std_msgs/msg/String': decode_string,
+    'diagnostic_msgs/msg/DiagnosticArray': decode_diagnostics,
+}
+
+
+def decode(msgtype: str, data: bytes) -> Any:
+    """``data`` decoded as ``msgtype`` (``pkg/msg/Type``) by its decoder in :data:`DECODERS` (KeyError for a type
+    the graph does not use)."""
+    return DECODERS[msgtype](data)
