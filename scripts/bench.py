@@ -14,7 +14,9 @@
 5. recorder   messages/s the recorder takes from an unpaced publisher, nothing dropped
 6. analysis   seconds to analyse a bag of ≈ 1,000,000 messages
 
-A benchmark, not a test: it asserts nothing about speed. DDS stays on localhost, each part in its own domain.
+A benchmark, not a test: it asserts nothing about speed. DDS stays on localhost, each part in a domain of its own,
+claimed machine-wide as the scripts and tests claim theirs (tests/domains.py, scripts/ros_env.sh): a bench beside a
+test suite or a run never shares a domain with them.
 """
 from __future__ import annotations
 
@@ -30,6 +32,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
+sys.path.insert(0, str(ROOT / 'tests'))
+import domains  # noqa: E402  - the machine-wide domain claim (ros_env.sh's, in Python)
 PINGPONG = r'''
 import sys, time, rclpy
 from rclpy.qos import QoSProfile
@@ -65,13 +69,14 @@ else:
 '''
 
 
-def env(domain: int) -> dict:
-    return {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'ROS_DOMAIN_ID': str(domain)}
+def env() -> dict:
+    """Localhost-only DDS on a newly claimed domain (held until this process exits)."""
+    return {**os.environ, 'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST', 'ROS_DOMAIN_ID': str(domains.claim())}
 
 
 def baseline(n: int) -> float:
     """Round trips per second of the plain spin_once ping-pong."""
-    e = env(190 + os.getpid() % 9)
+    e = env()
     pong = subprocess.Popen([sys.executable, '-c', PINGPONG, 'pong', str(n)], env=e)
     ping = subprocess.run([sys.executable, '-c', PINGPONG, 'ping', str(n)], env=e, capture_output=True,
                           text=True, timeout=300)
@@ -108,7 +113,7 @@ def graph(ticks: int | None, tmp: Path, name: str, overrides: dict) -> dict:
         raise RuntimeError(f'graph run {name} failed ({out.returncode}):\n{out.stdout[-2000:]}{out.stderr[-2000:]}')
     published: dict[str, int] = {}
     for _, _, _, msg in bag_reader.read_messages(bag, topics=['/parasync/events']):
-        ev = json.loads(msg.data)
+        ev = json.loads(msg)
         if ev['event'] == 'published':
             for t, c in ev['counts'].items():
                 published[t] = published.get(t, 0) + c
@@ -140,7 +145,7 @@ def core() -> dict:
 def recorder(count: int, tmp: Path) -> float:
     """Messages per second the recorder (its own process, reliable readers) takes from an unpaced publisher
     (count ticks × 2 messages), and how many of them are in the bag."""
-    e = env(180 + os.getpid() % 9)
+    e = env()
     bag = tmp / 'rec.mcap'
     rec = subprocess.Popen([str(BIN / 'recorder_node'), '--ros-args', '-p', f'output:={bag}',
                             '-p', 'expect_nodes:=[fake]', '-p', 'timeout:=20.0'], env=e,

@@ -23,7 +23,7 @@ if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     echo "[setup] installing the requirements failed" >&2; exit 1
   fi
   rm -f "$log"
-  "$venv/bin/python" -c "import numpy, yaml, mcap, mcap_ros2, rclpy" # fail loudly if the install did not take
+  "$venv/bin/python" -c "import numpy, yaml, mcap, rosbags, rclpy" # fail loudly if the install did not take
   echo "$want" > "$stamp"
 fi
 # Installed from a fresh copy of each package (its sources, no build products): an in-tree build would leave

@@ -21,7 +21,8 @@ from parasync_core.timeseries import TimeSeries
 from parasync_record import analysis, analyze, bag_reader, report
 from parasync_record.bag_writer import BagWriter
 from parasync_record.export import write_timeseries_bag
-from parasync_record.qos import offered_qos_profiles_yaml
+from parasync_core import wire
+from parasync_record.qos import profile_of
 
 N, TS, L1, CHUNK = 200, 1e-3, 0.09, 64
 S = math.sqrt(N / (N - 1))  # STD of an alternating ±a sequence, ddof = 1
@@ -102,24 +103,23 @@ def test_exported_bag_has_graph_topics_stamps_and_events(bags):
     for topic, _, log_ns, msg in bag_reader.read_messages(paths['apd_dc']):
         if topic == tp.JOINT_STATES:
             js.append(msg)
-            assert msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec == log_ns == (len(js) - 1) * tick
+            assert msg.stamp_ns == log_ns - info.time_origin_ns == (len(js) - 1) * tick   # sim stamp, epoch log time
         elif topic == tp.REFERENCE_TASK:
             ref.append(msg)
         elif topic == tp.EVENTS:
-            events.append(json.loads(msg.data))
-    assert list(js[0].name) == ['q1', 'q2', 'q3']
+            events.append(json.loads(msg))
+    assert js[0].names == ['q1', 'q2', 'q3']
     vel = np.array([m.velocity for m in js])
     eff = np.array([m.effort for m in js])
     np.testing.assert_array_equal(vel[0], 0.0)
     np.testing.assert_allclose(vel[1:], np.diff(ts.q_meas, axis=0) / TS, rtol=0, atol=1e-15)
     np.testing.assert_array_equal(eff[0], 0.0)
     np.testing.assert_array_equal(eff[1:], ts.applied[:-1])
-    assert list(ref[1].joint_names) == ['X', 'Z', 'B']
-    assert ref[1].header.stamp.sec * 10**9 + ref[1].header.stamp.nanosec == CHUNK * tick
-    tfs = [p.time_from_start.sec * 10**9 + p.time_from_start.nanosec for p in ref[1].points]
-    assert tfs == [j * tick for j in range(CHUNK)]
-    assert len(ref[-1].points) == N - (n_chunks - 1) * CHUNK
-    np.testing.assert_array_equal(ref[1].points[3].positions, ts.x_ref[CHUNK + 3])
+    assert ref[1].names == ['X', 'Z', 'B']
+    assert ref[1].stamp_ns == CHUNK * tick
+    assert ref[1].time_from_start.tolist() == [j * tick for j in range(CHUNK)]
+    assert len(ref[-1].positions) == N - (n_chunks - 1) * CHUNK
+    np.testing.assert_array_equal(ref[1].positions[3], ts.x_ref[CHUNK + 3])
     kinds = [e['event'] for e in events]
     assert kinds == ['run_info', 'controller_info', 'published', 'published', 'published', 'run_complete']
     assert events[0] == {'event': 'run_info', 'node': 'plant', 'servo_period': TS, 'ticks': N, 'n_joints': 3,
@@ -162,20 +162,19 @@ def test_alignment_duplicates_gaps_and_final_tick(bags, tmp_path):
     lost, twice = 50, 70
     with BagWriter(out) as bag:
         for topic, msgtype in tp.TYPES.items():
-            bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
+            bag.add_topic(topic, msgtype, [profile_of(tp.QOS[topic])])
         k = 0
         for topic, _, log_ns, data in bag_reader.read_messages(paths['sc_dc'], decode=False):
             if topic == tp.JOINT_STATES:
-                k = log_ns // tp.tick_ns(TS)
+                k = wire.stamp_ns(data) // tp.tick_ns(TS)
                 if k == lost:
                     continue
                 if k == twice:
                     bag.write_raw(topic, data, log_ns)
             bag.write_raw(topic, data, log_ns)
         ns = N * tp.tick_ns(TS)
-        bag.write_message(tp.JOINT_STATES, {'header': {'stamp': {'sec': 0, 'nanosec': ns}, 'frame_id': ''},
-                                            'name': ['q1', 'q2', 'q3'], 'position': [0.0, 0.0, 0.0],
-                                            'velocity': [0.0] * 3, 'effort': ts.applied[-1].tolist()}, ns)
+        bag.write(tp.JOINT_STATES, wire.JointStateCodec(['q1', 'q2', 'q3']).encode(ns, [0.0] * 3, [0.0] * 3,
+                                                                                   ts.applied[-1]), ns)
     r = analysis.load_run(out)
     al = r.meta['alignment']
     assert al['joint_states']['duplicated'] == 1 and al['joint_states']['gaps'] == 1
@@ -287,7 +286,7 @@ def test_cli_bag_without_joint_states(bags, tmp_path, capsys):
     path = tmp_path / 'no_js.mcap'
     with BagWriter(path) as bag:
         for topic, msgtype in tp.TYPES.items():
-            bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
+            bag.add_topic(topic, msgtype, [profile_of(tp.QOS[topic])])
         for topic, _, log_ns, data in bag_reader.read_messages(bags[1]['apd_dc'], decode=False):
             if topic != tp.JOINT_STATES:
                 bag.write_raw(topic, data, log_ns)
@@ -302,7 +301,7 @@ def test_cli_bag_without_joint_states(bags, tmp_path, capsys):
 def _rewrite(src, dst, chunk_size: int, keep=lambda topic: True):
     with BagWriter(dst, chunk_size=chunk_size) as bag:
         for topic, msgtype in tp.TYPES.items():
-            bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
+            bag.add_topic(topic, msgtype, [profile_of(tp.QOS[topic])])
         for topic, _, log_ns, data in bag_reader.read_messages(src, decode=False):
             if keep(topic):
                 bag.write_raw(topic, data, log_ns)

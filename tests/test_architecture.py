@@ -137,8 +137,9 @@ def test_the_test_platform_is_unknown_to_src():
 #: the recorder and the analysis), MCAP in the bag reader, float bits in elementary.py.
 BYTE_READERS = {'parasync_core.wire', 'parasync_record.bag_reader', 'parasync_core.elementary'}
 #: mcap's reading API: only the bag reader reads bags.
-MCAP_READING = ('mcap.reader', 'mcap.stream_reader', 'mcap.records', 'mcap.opcode', 'mcap.data_stream',
-                'mcap_ros2.decoder')
+MCAP_READING = ('mcap.reader', 'mcap.stream_reader', 'mcap.records', 'mcap.opcode', 'mcap.data_stream')
+#: Other CDR codecs: serialization is parasync_core.wire's (the tests use rosbags and rclpy as independent checks).
+CDR_CODECS = ('rclpy.serialization', 'mcap_ros2', 'rosbags')
 
 
 def external_imports(path: Path) -> set[str]:
@@ -154,8 +155,9 @@ def external_imports(path: Path) -> set[str]:
 
 
 def test_one_cdr_codec_and_one_mcap_reader():
-    """No module of src/ but parasync_core.wire decodes CDR and none but parasync_record.bag_reader reads MCAP:
-    nothing else unpacks bytes (struct, numpy.frombuffer), imports mcap's readers or rclpy's serialization."""
+    """No module of src/ but parasync_core.wire encodes or decodes CDR and none but parasync_record.bag_reader reads
+    MCAP: nothing else packs or unpacks bytes (struct, numpy.frombuffer), imports mcap's readers or another CDR
+    codec (rclpy's serialization, mcap_ros2, rosbags)."""
     offenders = []
     for name, path in modules().items():
         imported = external_imports(path)
@@ -164,6 +166,6 @@ def test_one_cdr_codec_and_one_mcap_reader():
             offenders.append(f'{name}: unpacks bytes')
         if name != 'parasync_record.bag_reader' and any(m.startswith(MCAP_READING) for m in imported):
             offenders.append(f'{name}: reads MCAP')
-        if any(m.startswith('rclpy.serialization') for m in imported):
-            offenders.append(f'{name}: rclpy serialization')
+        if any(m.startswith(CDR_CODECS) for m in imported):
+            offenders.append(f'{name}: another CDR codec')
     assert offenders == []

@@ -1,62 +1,60 @@
-"""Bag I/O without DDS: BagWriter → bag_reader and plain mcap + mcap_ros2; schemas, QoS YAML, stamps, cuts."""
+"""Bag I/O without DDS: BagWriter → bag_reader, plain mcap and rosbags (an independent reader and decoder); schemas,
+QoS, times on a real epoch, cuts."""
 from __future__ import annotations
 
 import io
 import json
+import time
 import warnings
 
+import numpy as np
 import pytest
 import yaml
 from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
 
 from parasync_core import topics as tp
-from parasync_core.wire import stamp_ns
+from parasync_core import wire
 from parasync_record import bag_reader as br
 from parasync_record.bag_writer import BagWriter
 from parasync_record.msgdefs import DELIMITER, full_definition, type_hash
-from parasync_record.qos import offered_qos_profiles_yaml, parse_offered_qos_profiles
+from parasync_record.qos import INFINITE_NS, offered_profile, profile_of
 
 TICK = 100_000  # 1e-4 s
 N = 300
+ORIGIN = 1_765_000_000_123_456_789   # wall time of sim time 0 [ns since the epoch]
+STATES = wire.JointStateCodec(['q1', 'q2', 'q3'], 'base')
 
 
-def _time(ns: int) -> dict:
-    return {'sec': ns // 1_000_000_000, 'nanosec': ns % 1_000_000_000}
+def joint_state(k: int) -> bytes:
+    return STATES.encode(k * TICK, [0.1 * k, -0.2 * k, 1e-3], [1.0, 2.0, 3.0], [float(k), 0.5, -7.25])
 
 
-def joint_state(k: int) -> dict:
-    return {'header': {'stamp': _time(k * TICK), 'frame_id': 'base'}, 'name': ['q1', 'q2', 'q3'],
-            'position': [0.1 * k, -0.2 * k, 1e-3], 'velocity': [1.0, 2.0, 3.0], 'effort': [float(k), 0.5, -7.25]}
+def clock(k: int) -> bytes:
+    return wire.encode_clock(k * TICK)
 
 
-def clock(k: int) -> dict:
-    return {'clock': _time(k * TICK)}
+def trajectory(k: int, npts: int = 4) -> bytes:
+    pos = np.array([[j * 1.0, 2.0, 3.0] for j in range(npts)])
+    return wire.encode_joint_trajectory(k * TICK, ['X', 'Z', 'B'], pos, np.tile([0.0, 0.1, 0.2], (npts, 1)),
+                                        np.ones((npts, 3)), np.arange(npts) * TICK)
 
 
-def trajectory(k: int, npts: int = 4) -> dict:
-    return {'header': {'stamp': _time(k * TICK), 'frame_id': ''}, 'joint_names': ['X', 'Z', 'B'],
-            'points': [{'positions': [j * 1.0, 2.0, 3.0], 'velocities': [0.0, 0.1, 0.2],
-                        'accelerations': [1.0, 1.0, 1.0], 'effort': [],
-                        'time_from_start': _time(j * TICK)} for j in range(npts)]}
-
-
-def event(**kw) -> dict:
-    return {'data': json.dumps(kw)}
+def event(**kw) -> bytes:
+    return wire.encode_string(json.dumps(kw))
 
 
 def write_bag(out, chunk_size: int = 4096) -> dict[str, int]:
     """N clock + N joint_states, N//50 trajectories, 2 events; returns expected counts."""
-    with BagWriter(out, chunk_size=chunk_size) as bag:
+    with BagWriter(out, chunk_size=chunk_size, time_origin_ns=ORIGIN) as bag:
         for topic, msgtype in tp.TYPES.items():
-            bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
-        bag.write_message(tp.EVENTS, event(event='run_info', node='plant'), 0)
+            bag.add_topic(topic, msgtype, [profile_of(tp.QOS[topic])])
+        bag.write(tp.EVENTS, event(event='run_info', node='plant'), 0)
         for k in range(N):
             if k % 50 == 0:
-                bag.write_message(tp.REFERENCE_TASK, trajectory(k), k * TICK)
-            bag.write_message(tp.CLOCK, clock(k), k * TICK)
-            bag.write_message(tp.JOINT_STATES, joint_state(k), k * TICK)
-        bag.write_message(tp.EVENTS, event(event='published', node='plant'), (N - 1) * TICK)
+                bag.write(tp.REFERENCE_TASK, trajectory(k), k * TICK)
+            bag.write(tp.CLOCK, clock(k), k * TICK)
+            bag.write(tp.JOINT_STATES, joint_state(k), k * TICK)
+        bag.write(tp.EVENTS, event(event='published', node='plant'), (N - 1) * TICK)
         counts = bag.counts()
         bag.close(extra_metadata={'completed': 'true', 'counts': json.dumps(counts)})
     return counts
@@ -78,7 +76,8 @@ def test_counts_values_and_times_with_bag_reader(bag_path):
     assert not info.truncated
     assert info.counts == EXPECTED
     assert info.types == tp.TYPES
-    assert (info.start_ns, info.end_ns) == (0, (N - 1) * TICK)
+    assert (info.start_ns, info.end_ns) == (ORIGIN, ORIGIN + (N - 1) * TICK)   # log time: origin + sim time
+    assert info.time_origin_ns == ORIGIN
     assert info.profile == 'ros2' and 'parasync' in info.library
     assert br.topic_counts(bag_path) == EXPECTED
 
@@ -86,88 +85,72 @@ def test_counts_values_and_times_with_bag_reader(bag_path):
     assert len(js) == N
     for k, m in enumerate(js):
         assert m.topic == tp.JOINT_STATES and m.msgtype == 'sensor_msgs/msg/JointState'
-        assert m.log_time_ns == k * TICK
-        assert m.data.header.stamp.sec * 10**9 + m.data.header.stamp.nanosec == k * TICK
-        assert m.data.header.frame_id == 'base'
-        assert list(m.data.name) == ['q1', 'q2', 'q3']
-        assert list(m.data.position) == pytest.approx([0.1 * k, -0.2 * k, 1e-3], abs=0)
-        assert list(m.data.effort) == [float(k), 0.5, -7.25]
+        assert m.log_time_ns == ORIGIN + k * TICK and m.data.stamp_ns == k * TICK   # the sim stamp in the header
+        assert m.data.names == ['q1', 'q2', 'q3']
+        assert m.data.position.tolist() == [0.1 * k, -0.2 * k, 1e-3]
+        assert m.data.effort.tolist() == [float(k), 0.5, -7.25]
     traj = [m.data for m in br.read_messages(bag_path, topics=[tp.REFERENCE_TASK])]
-    assert len(traj) == N // 50 and len(traj[1].points) == 4
-    assert traj[1].points[3].time_from_start.nanosec == 3 * TICK
-    assert list(traj[1].points[2].positions) == [2.0, 2.0, 3.0]
-    events = [json.loads(m.data.data) for m in br.read_messages(bag_path, topics=[tp.EVENTS])]
+    assert len(traj) == N // 50 and traj[1].positions.shape == (4, 3)
+    assert traj[1].time_from_start[3] == 3 * TICK and traj[1].stamp_ns == 50 * TICK
+    assert traj[1].positions[2].tolist() == [2.0, 2.0, 3.0]
+    events = [json.loads(m.data) for m in br.read_messages(bag_path, topics=[tp.EVENTS])]
     assert [e['event'] for e in events] == ['run_info', 'published']
     raw = list(br.read_messages(bag_path, decode=False))
     assert len(raw) == sum(EXPECTED.values()) and all(isinstance(m.data, bytes) for m in raw)
 
 
-def test_plain_mcap_and_mcap_ros2_read_the_same(bag_path):
+def test_plain_mcap_and_rosbags_read_the_same(bag_path):
+    """Times, sequences and QoS with mcap's own reader; every message decoded by rosbags (its own CDR decoder and
+    Jazzy's types) equal to what the wire decodes."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
     with open(bag_path, 'rb') as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        reader = make_reader(f)
         summary = reader.get_summary()
         by_topic: dict[str, list] = {}
-        for schema, channel, message, decoded in reader.iter_decoded_messages():
-            by_topic.setdefault(channel.topic, []).append((message.log_time, message.publish_time,
-                                                           message.sequence, decoded))
+        for schema, channel, message in reader.iter_messages():
+            by_topic.setdefault(channel.topic, []).append((message.log_time, message.publish_time, message.sequence))
             assert schema.encoding == 'ros2msg' and channel.message_encoding == 'cdr'
     assert {t: len(v) for t, v in by_topic.items()} == {t: n for t, n in EXPECTED.items() if n}
     clocks = by_topic[tp.CLOCK]
-    assert [c[0] for c in clocks] == [k * TICK for k in range(N)]
-    assert [c[1] for c in clocks] == [k * TICK for k in range(N)]  # publish time = log time
+    assert [c[0] for c in clocks] == [c[1] for c in clocks] == [ORIGIN + k * TICK for k in range(N)]
     assert [c[2] for c in clocks] == list(range(N))  # sequence per channel
-    assert [c[3].clock.nanosec for c in clocks] == [k * TICK for k in range(N)]
     assert summary.statistics.message_count == sum(EXPECTED.values())
     for channel in summary.channels.values():
-        profiles = parse_offered_qos_profiles(channel.metadata['offered_qos_profiles'])
-        assert profiles[0]['depth'] == tp.QOS[channel.topic].depth
-        assert profiles[0]['durability'] == tp.QOS[channel.topic].durability
+        assert yaml.safe_load(channel.metadata['offered_qos_profiles']) == [profile_of(tp.QOS[channel.topic])]
         assert channel.metadata['topic_type_hash'].startswith('RIHS01_')
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Reader(bag_path) as r:
+        assert r.message_count == sum(EXPECTED.values()) and r.start_time == ORIGIN
+        decoded = [(c.topic, t, store.deserialize_cdr(raw, c.msgtype)) for c, t, raw in r.messages()]
+        qos = {c.topic: c.ext.offered_qos_profiles[0] for c in r.connections}
+    mine = [(m.topic, m.log_time_ns, m.data) for m in br.read_messages(bag_path)]
+    assert [d[:2] for d in decoded] == [m[:2] for m in mine]
+    for (topic, _, theirs), (_, _, ours) in zip(decoded, mine):
+        if topic == tp.CLOCK:
+            assert theirs.clock.sec * 10**9 + theirs.clock.nanosec == ours
+        elif topic == tp.JOINT_STATES:
+            assert (theirs.header.stamp.sec * 10**9 + theirs.header.stamp.nanosec, list(theirs.name)) == \
+                (ours.stamp_ns, ours.names)
+            for a, b in ((theirs.position, ours.position), (theirs.effort, ours.effort)):
+                np.testing.assert_array_equal(a, b)
+        elif topic == tp.REFERENCE_TASK:
+            np.testing.assert_array_equal([p.positions for p in theirs.points], ours.positions)
+            assert [p.time_from_start.nanosec for p in theirs.points] == ours.time_from_start.tolist()
+        else:
+            assert theirs.data == ours
+    assert qos[tp.EVENTS].depth == tp.EVENTS_QOS.depth and qos[tp.EVENTS].durability.name == 'TRANSIENT_LOCAL'
 
 
-def assert_same_cdr(mine: bytes, theirs: bytes, msg, msgtype) -> None:
-    """Byte-equal up to what Fast CDR leaves uninitialized: padding bytes (seen: 0x7f, 0x67; mcap_ros2 writes
-    zeros) and, for some types, a tail, since rclpy's serialize_message returns the *estimated* size (20 bytes
-    more for a 3-point JointTrajectory). So: ours is no longer, every differing byte in our length is a zero
-    of ours, and both decode to the same message with rclpy."""
-    from rclpy.serialization import deserialize_message
-
-    assert len(mine) <= len(theirs)
-    diff = [i for i, (a, b) in enumerate(zip(mine, theirs)) if a != b]
-    assert all(mine[i] == 0 for i in diff), diff
-    assert len(diff) <= len(mine) // 8
-    assert deserialize_message(mine, msgtype) == msg
-    assert deserialize_message(theirs, msgtype) == msg
-
-
-def test_write_message_bytes_equal_rclpy_serialization():
-    ser = pytest.importorskip('rclpy.serialization')
-    from builtin_interfaces.msg import Duration, Time
-    from rosgraph_msgs.msg import Clock
-    from sensor_msgs.msg import JointState
-    from std_msgs.msg import String
-    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-
+def test_the_time_origin_is_the_writers_start_wall_time():
+    before = time.time_ns()
     bag = BagWriter(io.BytesIO())
-    for topic, msgtype in tp.TYPES.items():
-        bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
-    k = 123457
-    d = joint_state(k)
-    js = JointState(name=d['name'], position=d['position'], velocity=d['velocity'], effort=d['effort'])
-    js.header.stamp = Time(**d['header']['stamp'])
-    js.header.frame_id = 'base'
-    assert_same_cdr(bag.serialize(tp.JOINT_STATES, d), ser.serialize_message(js), js, JointState)
-    c = Clock(clock=Time(**_time(k * TICK)))
-    assert bag.serialize(tp.CLOCK, clock(k)) == ser.serialize_message(c)  # no padding: exactly equal
-    s = String(data=json.dumps({'a': 'ü'}))
-    assert_same_cdr(bag.serialize(tp.EVENTS, event(a='ü')), ser.serialize_message(s), s, String)
-    t = trajectory(k, npts=3)
-    jt = JointTrajectory(joint_names=t['joint_names'])
-    jt.header.stamp = Time(**t['header']['stamp'])
-    jt.points = [JointTrajectoryPoint(positions=p['positions'], velocities=p['velocities'],
-                                      accelerations=p['accelerations'],
-                                      time_from_start=Duration(**p['time_from_start'])) for p in t['points']]
-    assert_same_cdr(bag.serialize(tp.REFERENCE_TASK, t), ser.serialize_message(jt), jt, JointTrajectory)
+    assert before <= bag.time_origin_ns <= time.time_ns()
+    bag.add_topic(tp.CLOCK, tp.TYPES[tp.CLOCK])
+    bag.write(tp.CLOCK, clock(3), 3 * TICK)
+    assert bag.rosbag2_metadata()['starting_time'] == {'nanoseconds_since_epoch': bag.time_origin_ns + 3 * TICK}
+    assert bag.rosbag2_metadata()['custom_data'] == {'sim_time_origin_ns': str(bag.time_origin_ns)}
 
 
 def test_full_definitions():
@@ -207,8 +190,11 @@ def test_full_definition_syntax(tmp_path):
     heads = [line for line in text.splitlines() if line.startswith('MSG: ')]
     assert heads == ['MSG: builtin_interfaces/Time', 'MSG: demo_msgs/Inner', 'MSG: builtin_interfaces/Duration',
                      'MSG: std_msgs/Header']
-    from mcap_ros2._dynamic import generate_dynamic  # the schema text is usable by mcap_ros2
-    assert 'demo_msgs/msg/Outer' in generate_dynamic('demo_msgs/msg/Outer', text)
+    from rosbags.typesys.msg import get_types_from_msg   # the schema text is usable by rosbags
+    types = get_types_from_msg(text, 'demo_msgs/msg/Outer')
+    assert [f[0] for f in types['demo_msgs/msg/Outer'][1]] == ['short', 'many', 'fixed', 'bounded', 'header', 't']
+    assert set(types) == {'demo_msgs/msg/Outer', 'demo_msgs/msg/Inner', 'std_msgs/msg/Header',
+                          'builtin_interfaces/msg/Time', 'builtin_interfaces/msg/Duration'}
 
 
 def _share(rel: str) -> str:
@@ -228,7 +214,8 @@ def test_metadata_records(bag_path):
     rb = yaml.safe_load(meta['rosbag2']['serialized_metadata'])
     assert rb['version'] == 9 and rb['storage_identifier'] == 'mcap'
     assert rb['message_count'] == sum(EXPECTED.values())
-    assert rb['starting_time'] == {'nanoseconds_since_epoch': 0}
+    assert rb['starting_time'] == {'nanoseconds_since_epoch': ORIGIN}
+    assert rb['custom_data'] == {'sim_time_origin_ns': str(ORIGIN)}
     assert rb['duration'] == {'nanoseconds': (N - 1) * TICK}
     assert rb['relative_file_paths'] == ['run.mcap']
     got = {t['topic_metadata']['name']: t for t in rb['topics_with_message_count']}
@@ -236,22 +223,21 @@ def test_metadata_records(bag_path):
     for topic, t in got.items():
         md = t['topic_metadata']
         assert md['type'] == tp.TYPES[topic] and md['serialization_format'] == 'cdr'
-        qos = md['offered_qos_profiles'][0]
-        assert qos['history'] == 'keep_last' and qos['depth'] == tp.QOS[topic].depth
-        assert qos['reliability'] == 'reliable' and qos['liveliness'] == 'automatic'
-        assert qos['deadline'] == {'sec': 2147483647, 'nsec': 4294967295}
+        assert md['offered_qos_profiles'] == [profile_of(tp.QOS[topic])]
     assert br.inspect(bag_path).rosbag2['message_count'] == sum(EXPECTED.values())
 
 
-def test_qos_yaml_and_rclpy():
-    profiles = yaml.safe_load(offered_qos_profiles_yaml(tp.Qos(depth=7, reliability='best_effort')))
-    assert profiles == [{
+def test_qos_profiles_and_rclpy():
+    infinite = {'sec': 9223372036, 'nsec': 854775807}                 # RMW_DURATION_INFINITE, as rosbag2 writes it
+    assert profile_of(tp.Qos(depth=7, reliability='best_effort')) == {
         'history': 'keep_last', 'depth': 7, 'reliability': 'best_effort', 'durability': 'volatile',
-        'deadline': {'sec': 2147483647, 'nsec': 4294967295}, 'lifespan': {'sec': 2147483647, 'nsec': 4294967295},
-        'liveliness': 'automatic', 'liveliness_lease_duration': {'sec': 2147483647, 'nsec': 4294967295},
-        'avoid_ros_namespace_conventions': False}]
+        'deadline': infinite, 'lifespan': infinite, 'liveliness': 'automatic', 'liveliness_lease_duration': infinite,
+        'avoid_ros_namespace_conventions': False}
+    assert offered_profile('unknown', 0, 'reliable', 'transient_local', 1_500_000_000)['deadline'] == \
+        {'sec': 1, 'nsec': 500_000_000}
+    assert INFINITE_NS == 2**63 - 1
     with pytest.raises(ValueError):
-        offered_qos_profiles_yaml(tp.Qos(depth=1, reliability='sometimes'))
+        profile_of(tp.Qos(depth=1, reliability='sometimes'))
     pytest.importorskip('rclpy')
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 
@@ -261,15 +247,23 @@ def test_qos_yaml_and_rclpy():
     assert q.reliability == ReliabilityPolicy.RELIABLE
 
 
-def test_cdr_stamp_on_serialized_messages():
-    bag = BagWriter(io.BytesIO())
-    for topic, msgtype in tp.TYPES.items():
-        bag.add_topic(topic, msgtype)
-    for k in (0, 1, 9999, 10_000, 123_456_789):
-        ns = k * TICK
-        assert stamp_ns(bag.serialize(tp.JOINT_STATES, joint_state(k))) == ns
-        assert stamp_ns(bag.serialize(tp.CLOCK, clock(k))) == ns
-        assert stamp_ns(bag.serialize(tp.REFERENCE_JOINT, trajectory(k))) == ns
+def test_offered_profiles_go_into_the_channel_until_its_first_message_and_all_into_the_record():
+    buf = io.BytesIO()
+    bag = BagWriter(buf, compression='none')
+    first, second = profile_of(tp.Qos(depth=5)), profile_of(tp.Qos(depth=6, reliability='best_effort'))
+    bag.add_topic(tp.CLOCK, tp.TYPES[tp.CLOCK])
+    bag.add_topic(tp.EVENTS, tp.TYPES[tp.EVENTS], [first])
+    bag.offer(tp.CLOCK, [first, first])
+    bag.write(tp.CLOCK, clock(0), 0)
+    bag.offer(tp.CLOCK, [second])                                     # after the first message: the record only
+    record = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
+              for t in bag.rosbag2_metadata()['topics_with_message_count']}
+    assert record == {tp.CLOCK: [first, second], tp.EVENTS: [first]}
+    bag.close()
+    buf.seek(0)
+    channels = make_reader(buf).get_summary().channels.values()
+    assert {c.topic: yaml.safe_load(c.metadata['offered_qos_profiles']) for c in channels} == \
+        {tp.CLOCK: [first], tp.EVENTS: [first]}                         # a topic without messages is listed too
 
 
 def test_truncated_bag_reads_complete_chunks(tmp_path):
@@ -331,8 +325,8 @@ def test_garbage_and_empty_files_raise_bag_error(tmp_path):
 def test_bytesio_output_and_raw_writes():
     buf = io.BytesIO()
     bag = BagWriter(buf, chunk_size=1 << 20, compression='none')
-    bag.add_topic(tp.CLOCK, tp.TYPES[tp.CLOCK], offered_qos_profiles_yaml(tp.CLOCK_QOS))
-    data = bag.serialize(tp.CLOCK, clock(5))
+    bag.add_topic(tp.CLOCK, tp.TYPES[tp.CLOCK], [profile_of(tp.CLOCK_QOS)])
+    data = clock(5)
     bag.write_raw(tp.CLOCK, data, 77, publish_time_ns=66)
     assert bag.counts() == {tp.CLOCK: 1}
     bag.close()

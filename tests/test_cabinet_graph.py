@@ -14,8 +14,8 @@ from test_runtime_params import Operator, call_trigger
 
 
 def cabinet_events(bag):
-    return [json.loads(m.data) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])
-            if json.loads(m.data)['event'] not in analysis.PROTOCOL_EVENTS]
+    return [json.loads(m) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])
+            if json.loads(m)['event'] not in analysis.PROTOCOL_EVENTS]
 
 
 def test_watchdog_disables_the_amplifiers_n_periods_after_the_controller_is_killed(tmp_path):

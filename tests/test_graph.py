@@ -7,9 +7,8 @@ import subprocess
 import numpy as np
 import pytest
 from mcap.reader import make_reader
-from mcap_ros2.decoder import DecoderFactory
 
-from parasync_core import metrics, platforms, topics
+from parasync_core import metrics, platforms, topics, wire
 from parasync_core.sim import runner
 from parasync_core.sim.reference import reading_before
 from parasync_record import analysis, bag_reader
@@ -49,7 +48,7 @@ def test_recorded_counts_equal_the_published_counts(graph_run):
     counts = bag_reader.topic_counts(bag)
     published: dict[str, int] = {}
     for _, _, _, msg in bag_reader.read_messages(bag, topics=[topics.EVENTS]):
-        ev = json.loads(msg.data)
+        ev = json.loads(msg)
         if ev['event'] == 'published':
             for topic, n in ev['counts'].items():
                 published[topic] = published.get(topic, 0) + n
@@ -74,26 +73,53 @@ def test_joint_states_velocity_is_the_backward_difference_and_starts_on_the_moti
     np.testing.assert_array_equal(v[1:], (q[1:] - q[:-1]) / ts)
 
 
-def test_bag_decodes_with_mcap_ros2_and_with_rclpy_serialization(graph_run):
+def test_bag_opens_in_rosbags_and_every_message_decodes_alike_there_with_rclpy_and_the_wire(graph_run):
+    """rosbags (an independent reader and CDR decoder) opens the recorded bag and decodes every message with the
+    bag's own schemas; rclpy decodes each the same, and so does parasync_core.wire. Log time = the recorder's
+    start on the epoch + the sim stamp of the header; offered QoS as the publishers' endpoints report them."""
     from rclpy.serialization import deserialize_message
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
     def get_message(name):  # 'sensor_msgs/msg/JointState' → the generated Python class
         pkg, _, cls = name.split('/')
         return getattr(importlib.import_module(f'{pkg}.msg'), cls)
     bag, _, _ = graph_run
-    n = 0
+    info = bag_reader.inspect(bag)
+    origin = info.time_origin_ns
+    store = get_typestore(Stores.EMPTY)
     with open(bag, 'rb') as f:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        assert reader.get_header().profile == 'ros2'
-        for schema, channel, message, decoded in reader.iter_decoded_messages():
-            assert schema.encoding == 'ros2msg' and channel.message_encoding == 'cdr'
-            assert 'offered_qos_profiles' in channel.metadata
-            ros = deserialize_message(message.data, get_message(schema.name))
-            if channel.topic == topics.JOINT_STATES:
-                assert list(ros.position) == list(decoded.position)
-                assert message.log_time == ros.header.stamp.sec * 10 ** 9 + ros.header.stamp.nanosec
+        assert make_reader(f).get_header().profile == 'ros2'
+    n = 0
+    with Reader(bag) as r:
+        for c in r.connections:
+            store.register(get_types_from_msg(c.msgdef.data, c.msgtype))
+            assert c.ext.serialization_format == 'cdr' and c.ext.offered_qos_profiles, c.topic
+        for c, log_ns, raw in r.messages():
+            theirs = store.deserialize_cdr(raw, c.msgtype)
+            ros = deserialize_message(raw, get_message(c.msgtype))
+            ours = wire.decode(c.msgtype, raw)
+            if c.msgtype in wire.STAMPED_TYPES:
+                stamp = theirs.clock if c.topic == topics.CLOCK else theirs.header.stamp
+                assert stamp.sec * 10**9 + stamp.nanosec == wire.stamp_ns(raw) == log_ns - origin
+            if c.topic == topics.JOINT_STATES:
+                assert list(theirs.position) == list(ros.position) == ours.position.tolist()
+                assert list(theirs.effort) == list(ros.effort) == ours.effort.tolist()
+            elif c.msgtype == 'trajectory_msgs/msg/JointTrajectory':
+                assert [list(p.positions) for p in theirs.points] == [list(p.positions) for p in ros.points] \
+                    == ours.positions.tolist()
+            elif c.topic == topics.EVENTS:
+                assert theirs.data == ros.data == ours
+            elif c.topic == topics.DIAGNOSTICS:
+                assert [(s.level, s.name, s.message) for s in theirs.status] == \
+                    [(s.level[0], s.name, s.message) for s in ros.status] == \
+                    [(s.level, s.name, s.message) for s in ours.status]
             n += 1
-    assert n == sum(bag_reader.topic_counts(bag).values())
+    assert n == info.message_count
+    for t in info.rosbag2['topics_with_message_count']:
+        md = t['topic_metadata']
+        assert md['offered_qos_profiles'], md['name']
+        assert {p['history'] for p in md['offered_qos_profiles']} == {'unknown'}    # what endpoints report
 
 
 def test_analysis_of_the_bag_equals_core_metrics_of_the_same_arrays(graph_run):

@@ -24,7 +24,7 @@ def test_two_simultaneous_runs_do_not_see_each_other(tmp_path):
         domains.add(int(re.search(r'\[run\] domain (\d+)', outs[law]).group(1)))
         counts = bag_reader.topic_counts(bags[law])
         assert counts[topics.JOINT_STATES] == 1001 and counts[topics.JOINT_COMMANDS] == 1000
-        events = [json.loads(m.data) for *_, m in bag_reader.read_messages(bags[law], topics=[topics.EVENTS])]
+        events = [json.loads(m) for *_, m in bag_reader.read_messages(bags[law], topics=[topics.EVENTS])]
         laws = {e['law'] for e in events if e['event'] == 'controller_info'}
         assert laws == {law}                       # only its own controller was ever seen
     assert len(domains) == 2

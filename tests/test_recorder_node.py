@@ -21,6 +21,7 @@ pytest.importorskip('rclpy')
 
 from parasync_core import topics as tp  # noqa: E402
 from parasync_record import bag_reader as br  # noqa: E402
+from parasync_record.qos import offered_profile  # noqa: E402
 
 import domains  # noqa: E402
 
@@ -85,8 +86,9 @@ def wait_for_messages(path: Path, n: int, timeout: float = PATIENCE) -> br.BagIn
     raise AssertionError(f'bag never reached {n} /clock messages: {info}')
 
 
-def assert_consecutive(path: Path, topic: str, n: int, truncated: bool = False) -> None:
-    """Messages 0 … n−1 of ``topic``, in order, log time = stamp = k · TICK; decodable by rclpy too."""
+def assert_consecutive(path: Path, topic: str, n: int, origin: int, truncated: bool = False) -> None:
+    """Messages 0 … n−1 of ``topic``, in order, stamp = k · TICK, log time = ``origin`` + stamp; decodable by
+    rclpy too."""
     from rclpy.serialization import deserialize_message
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
@@ -98,22 +100,33 @@ def assert_consecutive(path: Path, topic: str, n: int, truncated: bool = False) 
     assert len(decoded) == len(raw) == n
     cls = Clock if topic == tp.CLOCK else JointState
     for k, (m, r) in enumerate(zip(decoded, raw)):
-        assert m.log_time_ns == k * TICK
+        assert m.log_time_ns == origin + k * TICK
         rmsg = deserialize_message(r.data, cls)
         if topic == tp.CLOCK:
-            stamp, rstamp = m.data.clock, rmsg.clock
+            stamp, rstamp = m.data, rmsg.clock
         else:
-            stamp, rstamp = m.data.header.stamp, rmsg.header.stamp
-            assert list(m.data.position) == list(rmsg.position) == [float(k + i) for i in range(6)]
-            assert list(m.data.name) == tp.joint_names(6)
-        assert stamp.sec * 10**9 + stamp.nanosec == k * TICK
-        assert (rstamp.sec, rstamp.nanosec) == (stamp.sec, stamp.nanosec)
+            stamp, rstamp = m.data.stamp_ns, rmsg.header.stamp
+            assert m.data.position.tolist() == list(rmsg.position) == [float(k + i) for i in range(6)]
+            assert m.data.names == tp.joint_names(6)
+        assert stamp == rstamp.sec * 10**9 + rstamp.nanosec == k * TICK
+
+
+def origin_of(path: Path, since: int) -> int:
+    """The wall time of sim time 0 in a (possibly truncated) bag: log time − stamp of its first /clock, checked to
+    be a real epoch time between ``since`` and now."""
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', br.BagTruncatedWarning)
+        first = next(br.read_messages(path, topics=[tp.CLOCK]))
+    origin = first.log_time_ns - first.data
+    assert since <= origin <= time.time_ns()
+    return origin
 
 
 def test_recorder_stops_by_itself_with_every_message(tmp_path):
     """Reliable stream readers (the default): an unpaced burst arrives whole, whatever the load."""
     env = ros_env()
     out = tmp_path / 'nested' / 'run.mcap'
+    since = time.time_ns()
     rec = start_recorder(env, out)
     pub = start_publisher(env, N)
     try:
@@ -124,10 +137,11 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path):
     info = br.inspect(out)
     assert not info.truncated, rec_out
     assert info.counts[tp.CLOCK] == N and info.counts[tp.JOINT_STATES] == N, rec_out
-    assert (info.start_ns, info.end_ns) == (0, (N - 1) * TICK)
-    assert_consecutive(out, tp.CLOCK, N)
-    assert_consecutive(out, tp.JOINT_STATES, N)
-    events = [(m.log_time_ns, json.loads(m.data.data)) for m in br.read_messages(out, topics=[tp.EVENTS])]
+    origin = info.time_origin_ns               # the recorder's start, on the epoch; the sim stamps in the headers
+    assert origin_of(out, since) == origin and (info.start_ns, info.end_ns) == (origin, origin + (N - 1) * TICK)
+    assert_consecutive(out, tp.CLOCK, N, origin)
+    assert_consecutive(out, tp.JOINT_STATES, N, origin)
+    events = [(m.log_time_ns - origin, json.loads(m.data)) for m in br.read_messages(out, topics=[tp.EVENTS])]
     assert info.counts[tp.EVENTS] == len(events)
     names = [e['event'] for _, e in events]
     # the recorder's own start-up events, then fake's published; recorder_matched repeats as writers match, and
@@ -147,6 +161,13 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path):
     assert rb['message_count'] == 2 * N + len(events)
     assert {t['topic_metadata']['name']: t['message_count'] for t in rb['topics_with_message_count']} == \
         info.counts
+    # offered QoS as the publishers' endpoints report it (discovery carries no history or depth; the project's
+    # table would say keep_last 1000), every topic with a publisher, the recorder's own events writer included
+    offered = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
+               for t in rb['topics_with_message_count']}
+    assert offered[tp.JOINT_STATES] == offered[tp.CLOCK] == [offered_profile('unknown', 0, 'reliable', 'volatile')]
+    assert offered[tp.EVENTS] == [offered_profile('unknown', 0, 'reliable', 'transient_local')]
+    assert offered[tp.JOINT_COMMANDS] == offered[tp.DIAGNOSTICS] == []             # nobody published those
     assert json.loads(pub_out.strip().splitlines()[-1])['count'] == N
     assert json.loads(pub_out.strip().splitlines()[-1])['readers'] == {tp.JOINT_STATES: ['reliable'],
                                                                       tp.CLOCK: ['reliable']}
@@ -176,7 +197,7 @@ def test_best_effort_stream_readers_record_what_arrives_and_say_whether_it_is_al
     assert (code, json.loads(meta['completed']), meta['stop_reason']) == \
         ((0, True, 'complete') if complete else (3, False, 'timeout')), rec_out
     for topic in (tp.CLOCK, tp.JOINT_STATES):
-        stamps = [m.log_time_ns for m in br.read_messages(out, topics=[topic], decode=False)]
+        stamps = [m.log_time_ns - info.time_origin_ns for m in br.read_messages(out, topics=[topic], decode=False)]
         assert stamps == sorted(set(stamps)) and all(t % TICK == 0 for t in stamps)
         assert 0 <= stamps[0] and stamps[-1] < N * TICK
 
@@ -191,6 +212,7 @@ def test_an_unknown_stream_reliability_stops_the_recorder_naming_the_parameter(t
 def test_signal_mid_run_closes_a_clean_bag(tmp_path, sig):
     env = ros_env()
     out = tmp_path / 'sig.mcap'
+    since = time.time_ns()
     total = 40_000  # 20 s at 2000 ticks/s: still running when signalled
     rec = start_recorder(env, out, 'chunk_size:=16384')
     pub = start_publisher(env, total, rate=2000)
@@ -205,7 +227,7 @@ def test_signal_mid_run_closes_a_clean_bag(tmp_path, sig):
     n = info.counts[tp.CLOCK]
     assert 1000 <= n < total
     assert abs(info.counts[tp.JOINT_STATES] - n) <= 5
-    assert_consecutive(out, tp.CLOCK, n)
+    assert_consecutive(out, tp.CLOCK, n, origin_of(out, since))
     meta = info.metadata['parasync']
     assert json.loads(meta['completed']) is False and meta['stop_reason'] == sig.name
     assert json.loads(meta['counts']) == info.counts
@@ -215,6 +237,7 @@ def test_signal_mid_run_closes_a_clean_bag(tmp_path, sig):
 def test_sigkill_leaves_complete_chunks_readable(tmp_path):
     env = ros_env()
     out = tmp_path / 'killed.mcap'
+    since = time.time_ns()
     rec = start_recorder(env, out, 'chunk_size:=4096')
     pub = start_publisher(env, 40_000, rate=2000)
     try:
@@ -229,7 +252,8 @@ def test_sigkill_leaves_complete_chunks_readable(tmp_path):
     assert info.chunk_count >= 20 and info.chunk_count >= before.chunk_count
     n = info.counts[tp.CLOCK]
     assert n >= before.counts[tp.CLOCK] >= 2000
-    assert_consecutive(out, tp.CLOCK, n, truncated=True)
-    assert_consecutive(out, tp.JOINT_STATES, info.counts[tp.JOINT_STATES], truncated=True)
+    origin = origin_of(out, since)
+    assert_consecutive(out, tp.CLOCK, n, origin, truncated=True)
+    assert_consecutive(out, tp.JOINT_STATES, info.counts[tp.JOINT_STATES], origin, truncated=True)
     with pytest.raises(br.BagError, match='truncated'):
         list(br.read_messages(out, strict=True))

@@ -75,7 +75,7 @@ def tune_mid_run(tmp_path, monkeypatch, domain: int, read_only: dict, *overlays)
         out, _ = p.communicate(timeout=120)
         op.close()
     assert p.returncode == 0, out
-    events = [json.loads(m.data) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])]
+    events = [json.loads(m) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])]
     changed = [e for e in events if e['event'] == 'parameters_changed']
     assert len(changed) == 1 and changed[0]['changes'] == {'gains.sc_dc.lambda_v': [300.0, 300.0, 200.0]}
     return bag, cfgs, changed[0]['tick']

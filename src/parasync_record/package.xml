@@ -5,7 +5,7 @@
   <version>0.1.0</version>
   <description>ParaSync recorder: an rclpy node that records the graph's topics (serialized, unchanged) to a
     rosbag2-compatible MCAP file, plus ROS-free bag writing, reading and schema helpers. Needs the Python
-    packages mcap and mcap-ros2-support (pip: mcap, mcap-ros2-support; no rosdep key, see setup.py).</description>
+    package mcap (pip: mcap; no rosdep key, see setup.py).</description>
   <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
   <license>Apache-2.0</license>
 

@@ -10,8 +10,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    # mcap / mcap-ros2-support have no rosdep key: they come from pip (requirements.txt).
-    install_requires=['setuptools', 'pyyaml', 'mcap', 'mcap-ros2-support'],
+    # mcap has no rosdep key: it comes from pip (requirements.txt).
+    install_requires=['setuptools', 'pyyaml', 'mcap'],
     zip_safe=True,
     maintainer='ParaSync engineers',
     maintainer_email='parasync@example.com',

@@ -67,7 +67,7 @@ def _seq(x) -> Sequence[float]:
 
 def _time(ns: int) -> bytes:
     """builtin_interfaces/Time (or Duration) of integer nanoseconds: divmod(ns, 1e9) as int32 sec, uint32
-    nanosec (``stamps.time_msg``); ValueError if the seconds do not fit an int32."""
+    nanosec; ValueError if the seconds do not fit an int32."""
     sec, nsec = divmod(int(ns), NS)
     if not -2**31 <= sec < 2**31:
         raise ValueError(f'time {ns} ns not encodable: {sec} s does not fit an int32')
@@ -147,7 +147,7 @@ class JointStateCodec:
 
     def encode(self, stamp_ns: int, position: Sequence[float] | np.ndarray = (),
                velocity: Sequence[float] | np.ndarray = (), effort: Sequence[float] | np.ndarray = ()) -> bytes:
-        """Serialized JointState (header.stamp = divmod(stamp_ns, 1e9), as ``stamps.time_msg``).
+        """Serialized JointState (header.stamp = divmod(stamp_ns, 1e9), as :func:`_time`).
 
         Sequences may have any length (0 for a missing field, e.g. the controller's effort-only command).
         Raises ValueError if the stamp's seconds do not fit an int32 or a value is not a float.

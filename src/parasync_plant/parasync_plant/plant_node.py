@@ -20,7 +20,7 @@ import sys
 import time
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
@@ -36,7 +36,7 @@ from parasync_core.sim.reference import reading_before
 from parasync_core.sim.runner import noise_width
 from parasync_core.sim.servo import Rig
 from parasync_ros import graph, params
-from parasync_ros.stamps import tick_of_ns, time_msg
+from parasync_ros.stamps import tick_of_ns
 
 NAME = 'plant'
 SERVICE_EVERY = 50   # real time: ticks between executor passes (services, events)
@@ -118,9 +118,8 @@ class PlantNode(graph.GraphNode):
         return np.array([reading_before(a, v, acc, self.ts) for a, v, acc in zip(q, ref.qd, ref.qdd)])
 
     def publish_tick(self, k: int, q: np.ndarray, q_prev: np.ndarray | None) -> None:
-        stamp = time_msg(k * self.tick_ns)
         if k % self.g.clock_every == 0 or k == self.setup.ticks:
-            self.clock_pub.publish(Clock(clock=stamp))
+            self.clock_pub.publish(wire.encode_clock(k * self.tick_ns))
             self.count(topics.CLOCK)
         velocity = (q - q_prev) / self.ts if q_prev is not None else [0.0] * len(q)
         self.js_pub.publish(self.js_codec.encode(k * self.tick_ns, q, velocity, self.rig.plant.state.applied))
@@ -137,24 +136,20 @@ class PlantNode(graph.GraphNode):
 
     def publish_diagnostics(self, k: int) -> None:
         st, servo = self.cabinet.status(), self.stats.summary()
-        kv = lambda d: [KeyValue(key=str(a), value=str(b)) for a, b in d.items()]  # noqa: E731
-        ok, warn, err = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
-        msg = DiagnosticArray(status=[
-            DiagnosticStatus(level=warn if servo['overruns'] or servo['missed_commands'] else ok,
-                             name='parasync/plant: servo loop', hardware_id=self.platform.name,
-                             message=f'{self.g.mode}, tick {k}', values=kv({'tick': k, **servo})),
-            DiagnosticStatus(level=ok if st['enabled'] else err, name='parasync/plant: amplifiers',
-                             hardware_id=self.platform.name, message='enabled' if st['enabled'] else f"disabled: {st['trip']}",
-                             values=kv({'enabled': st['enabled'], 'trip': st['trip']})),
-            DiagnosticStatus(level=warn if self.cabinet.warning.any() else ok,
-                             name='parasync/plant: following error', hardware_id=self.platform.name,
-                             message=f'max |q_d − q| [{self.platform.units.joint}]',
-                             values=kv(dict(zip(self.names, st['max_following_error'])))),
-            DiagnosticStatus(level=warn if st['active_faults'] else ok, name='parasync/plant: faults',
-                             hardware_id=self.platform.name, message=', '.join(st['active_faults']) or 'none',
-                             values=kv({'active': st['active_faults']}))])
-        msg.header.stamp = time_msg(k * self.tick_ns)
-        self.diag_pub.publish(msg)
+        kv = lambda d: tuple((str(a), str(b)) for a, b in d.items())  # noqa: E731
+        ok, warn, err = 0, 1, 2                     # diagnostic_msgs/DiagnosticStatus OK, WARN, ERROR
+        Status = wire.DiagnosticStatus
+        self.diag_pub.publish(wire.encode_diagnostics(k * self.tick_ns, [
+            Status(warn if servo['overruns'] or servo['missed_commands'] else ok, 'parasync/plant: servo loop',
+                   f'{self.g.mode}, tick {k}', self.platform.name, kv({'tick': k, **servo})),
+            Status(ok if st['enabled'] else err, 'parasync/plant: amplifiers',
+                   'enabled' if st['enabled'] else f"disabled: {st['trip']}", self.platform.name,
+                   kv({'enabled': st['enabled'], 'trip': st['trip']})),
+            Status(warn if self.cabinet.warning.any() else ok, 'parasync/plant: following error',
+                   f'max |q_d − q| [{self.platform.units.joint}]', self.platform.name,
+                   kv(dict(zip(self.names, st['max_following_error'])))),
+            Status(warn if st['active_faults'] else ok, 'parasync/plant: faults',
+                   ', '.join(st['active_faults']) or 'none', self.platform.name, kv({'active': st['active_faults']}))]))
         self.count(topics.DIAGNOSTICS)
 
     def command_lockstep(self, k: int) -> np.ndarray | None:

@@ -23,7 +23,11 @@ from mcap.reader import SeekingReader
 from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 
+from parasync_core import wire
+
 MAGIC = b'\x89MCAP0\r\n'
+#: The rosbag2 record's ``custom_data`` key of the wall time of sim time 0 (as :mod:`.bag_writer` writes it).
+TIME_ORIGIN_KEY = 'sim_time_origin_ns'
 
 
 class BagError(Exception):
@@ -66,6 +70,13 @@ class BagInfo:
         """The parsed ``serialized_metadata`` YAML of the ``rosbag2`` record, if present."""
         text = self.metadata.get('rosbag2', {}).get('serialized_metadata')
         return yaml.safe_load(text) if text else None
+
+    @property
+    def time_origin_ns(self) -> int | None:
+        """Wall time of sim time 0 [ns since the epoch]: log time − sim stamp (None without a rosbag2 record,
+        e.g. a truncated bag)."""
+        value = ((self.rosbag2 or {}).get('custom_data') or {}).get(TIME_ORIGIN_KEY)
+        return None if value is None else int(value)
 
 
 class _Strict:
@@ -227,17 +238,13 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None, decode:
                   strict: bool = False) -> Iterator[BagMessage]:
     """Yield :class:`BagMessage` (topic, msgtype, log_time_ns, message or bytes) in file order.
 
-    ``topics`` restricts to those topics; ``decode`` uses mcap_ros2's DecoderFactory (else CDR bytes).
+    ``topics`` restricts to those topics; ``decode`` decodes with :func:`parasync_core.wire.decode` (the types of
+    ``parasync_core.topics``: a String is its text, a Clock its stamp [ns], the others the wire's named tuples;
+    :class:`BagError` for another type), else the data are the CDR bytes.
     A truncated file yields everything up to its last complete chunk, then warns
     (:class:`BagTruncatedWarning`), or raises :class:`BagError` with ``strict``.
     """
     wanted = set(topics) if topics is not None else None
-    decoders: dict[int, Any] = {}
-    factory = None
-    if decode:
-        from mcap_ros2.decoder import DecoderFactory
-
-        factory = DecoderFactory()
     scan = _Scan(path)
     for m in scan.messages():
         ch = scan.channels.get(m.channel_id)
@@ -248,14 +255,10 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None, decode:
         schema = scan.schemas.get(ch.schema_id)
         msgtype = schema.name if schema else ''
         data: Any = m.data
-        if factory is not None:
-            dec = decoders.get(ch.id)
-            if dec is None:
-                dec = factory.decoder_for(ch.message_encoding, schema)
-                if dec is None:
-                    raise BagError(f'{path}: no decoder for {ch.topic} ({ch.message_encoding}, {msgtype})')
-                decoders[ch.id] = dec
-            data = dec(m.data)
+        if decode:
+            if ch.message_encoding != 'cdr' or msgtype not in wire.DECODERS:
+                raise BagError(f'{path}: no decoder for {ch.topic} ({ch.message_encoding}, {msgtype})')
+            data = wire.decode(msgtype, m.data)
         yield BagMessage(ch.topic, msgtype, m.log_time, data)
     if scan.truncated:
         text = f'{path}: truncated bag read up to its last complete chunk: {scan.reason}'

@@ -1,8 +1,16 @@
 """Write rosbag2-compatible MCAP bags (profile ``ros2``, ``ros2msg`` schemas, CDR messages). ROS-free.
 
-Messages come either as serialized CDR bytes (:meth:`BagWriter.write_raw`, what the recorder takes off DDS)
-or as plain nested dicts (:meth:`BagWriter.write_message`, serialized with mcap_ros2's dynamic serializer,
-byte-identical to rclpy's), so the graph's recorder and the in-process export write the same bags.
+Messages are serialized CDR bytes: what the recorder takes off DDS, what the in-process export encodes with
+:mod:`parasync_core.wire`, so the graph's recorder and the export write the same bags.
+
+Times: a message's log and publish time are ``time_origin_ns`` (the wall time of sim time 0: when the recording
+or export started, ns since the Unix epoch) + its sim stamp (:meth:`BagWriter.write`), so a bag sits on a real
+timeline; the sim stamp stays in the message's header, and the origin is in the rosbag2 record's
+``custom_data`` (``sim_time_origin_ns``).
+
+Offered QoS: a topic's ``offered_qos_profiles`` (channel metadata and rosbag2 record) are what its writer is told
+(:meth:`BagWriter.offer`); a channel is registered at its first message (or at close), with the profiles
+known by then, and the rosbag2 record at close lists every profile offered over the run.
 
 Durability: the file is written unbuffered, so every finished chunk is in the kernel when the next message
 arrives; a SIGKILL loses at most the chunk that was still open (and the summary / footer / metadata, which
@@ -11,16 +19,17 @@ arrives; a SIGKILL loses at most the chunk that was still open (and the summary 
 from __future__ import annotations
 
 import os
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any, Callable
+from typing import IO, Any
 
 import yaml
 from mcap.well_known import MessageEncoding, Profile, SchemaEncoding
 from mcap.writer import CompressionType, Writer
 
+from .bag_reader import TIME_ORIGIN_KEY
 from .msgdefs import full_definition, type_hash
-from .qos import parse_offered_qos_profiles
 
 try:
     from importlib.metadata import version as _version
@@ -88,26 +97,29 @@ class _Unbuffered:
 
 @dataclass
 class _Topic:
-    channel_id: int
     msgtype: str
-    qos_yaml: str
+    schema_id: int
     type_hash: str
+    offered: list[dict[str, Any]] = field(default_factory=list)
+    channel_id: int | None = None
     count: int = 0
-    encoder: Callable[[Any], bytes] | None = field(default=None, repr=False)
 
 
 class BagWriter:
     """A rosbag2-style MCAP writer: one channel per topic, schemas shared per type.
 
     ``output`` is a path (parent directories are created; written unbuffered; an existing file is never
-    overwritten: :class:`FileExistsError`) or a binary stream (e.g. ``io.BytesIO``; not closed). ``compression``: 'auto' (zstd if available else none), 'none', 'lz4',
-    'zstd' or a :class:`mcap.writer.CompressionType`.
+    overwritten: :class:`FileExistsError`) or a binary stream (e.g. ``io.BytesIO``; not closed). ``compression``:
+    'auto' (zstd if available else none), 'none', 'lz4', 'zstd' or a :class:`mcap.writer.CompressionType`.
+    ``time_origin_ns``: wall time of sim time 0 [ns since the epoch] (default: now).
     """
 
     def __init__(self, output: str | os.PathLike | IO[bytes], chunk_size: int = DEFAULT_CHUNK_SIZE,
-                 compression: CompressionType | str | None = 'auto', library: str = LIBRARY):
+                 compression: CompressionType | str | None = 'auto', library: str = LIBRARY,
+                 time_origin_ns: int | None = None):
         if chunk_size < 1:
             raise ValueError(f'chunk_size must be ≥ 1, got {chunk_size}')
+        self.time_origin_ns = time.time_ns() if time_origin_ns is None else int(time_origin_ns)
         self._file: _Unbuffered | None = None
         if isinstance(output, (str, os.PathLike)):
             self.path: Path | None = Path(output)
@@ -127,33 +139,51 @@ class BagWriter:
         self.closed = False
 
     # -- topics -------------------------------------------------------------------------------------------
-    def add_topic(self, topic: str, msgtype: str, qos_yaml: str = '', definition: str | None = None) -> int:
-        """Register ``topic`` of ``msgtype`` (``pkg/msg/Type``); returns its channel id. Idempotent for the
-        same type; ``definition`` overrides :func:`~parasync_record.msgdefs.full_definition`."""
+    def add_topic(self, topic: str, msgtype: str, offered: list[dict[str, Any]] = (),
+                  definition: str | None = None) -> None:
+        """Declare ``topic`` of ``msgtype`` (``pkg/msg/Type``) with the QoS profiles ``offered`` so far (rosbag2
+        form, :func:`parasync_record.qos.offered_profile`). Idempotent for the same type; ``definition``
+        overrides :func:`~parasync_record.msgdefs.full_definition`."""
         if topic in self._topics:
             if self._topics[topic].msgtype != msgtype:
                 raise ValueError(f'{topic} already added with type {self._topics[topic].msgtype}')
-            return self._topics[topic].channel_id
+            self.offer(topic, offered)
+            return
         schema_id = self._schemas.get(msgtype)
         if schema_id is None:
             text = definition if definition is not None else full_definition(msgtype)
             schema_id = self._writer.register_schema(msgtype, SchemaEncoding.ROS2, text.encode())
             self._schemas[msgtype] = schema_id
-        thash = type_hash(msgtype)
-        channel_id = self._writer.register_channel(
-            topic=topic, message_encoding=MessageEncoding.CDR, schema_id=schema_id,
-            metadata={'offered_qos_profiles': qos_yaml, 'topic_type_hash': thash})
-        self._topics[topic] = _Topic(channel_id, msgtype, qos_yaml, thash)
-        return channel_id
+        self._topics[topic] = _Topic(msgtype, schema_id, type_hash(msgtype))
+        self.offer(topic, offered)
 
-    def channel_id(self, topic: str) -> int:
-        return self._topics[topic].channel_id
+    def offer(self, topic: str, profiles: list[dict[str, Any]]) -> None:
+        """Add the QoS ``profiles`` the publishers of ``topic`` offer (each distinct profile once): in the channel's
+        metadata if it has no message yet, in the rosbag2 record at close in any case."""
+        offered = self._topics[topic].offered
+        for p in profiles:
+            if p not in offered:
+                offered.append(p)
+
+    def _channel(self, t: _Topic, topic: str) -> int:
+        if t.channel_id is None:
+            t.channel_id = self._writer.register_channel(
+                topic=topic, message_encoding=MessageEncoding.CDR, schema_id=t.schema_id,
+                metadata={'offered_qos_profiles': _yaml(t.offered), 'topic_type_hash': t.type_hash})
+        return t.channel_id
 
     # -- messages -----------------------------------------------------------------------------------------
+    def write(self, topic: str, data: bytes, stamp_ns: int) -> None:
+        """Append serialized CDR ``data`` whose sim time is ``stamp_ns``: log and publish time are the origin +
+        ``stamp_ns``."""
+        t = self.time_origin_ns + stamp_ns
+        self.write_raw(topic, data, t, t)
+
     def write_raw(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
-        """Append serialized CDR ``data`` on ``topic`` (sequence numbers count per channel from 0)."""
+        """Append serialized CDR ``data`` on ``topic`` at MCAP log time ``log_time_ns`` (publish time: the same
+        unless given; sequence numbers count per channel from 0)."""
         t = self._topics[topic]
-        self._writer.add_message(channel_id=t.channel_id, log_time=log_time_ns, data=data,
+        self._writer.add_message(channel_id=self._channel(t, topic), log_time=log_time_ns, data=data,
                                  publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
                                  sequence=t.count)
         t.count += 1
@@ -161,20 +191,6 @@ class BagWriter:
             self._start_ns = log_time_ns
         if self._end_ns is None or log_time_ns > self._end_ns:
             self._end_ns = log_time_ns
-
-    def serialize(self, topic: str, msg: Any) -> bytes:
-        """CDR bytes of ``msg`` (nested dicts / objects with the type's field names) for ``topic``'s type."""
-        t = self._topics[topic]
-        if t.encoder is None:
-            from mcap_ros2._dynamic import serialize_dynamic
-
-            encoders = serialize_dynamic(t.msgtype, full_definition(t.msgtype))
-            t.encoder = encoders[t.msgtype]
-        return t.encoder(msg)
-
-    def write_message(self, topic: str, msg: Any, log_time_ns: int, publish_time_ns: int | None = None) -> None:
-        """Serialize ``msg`` (plain nested dict) with mcap_ros2's dynamic serializer and append it."""
-        self.write_raw(topic, self.serialize(topic, msg), log_time_ns, publish_time_ns)
 
     def counts(self) -> dict[str, int]:
         """Messages written so far, per topic (every added topic, zeros included)."""
@@ -187,13 +203,13 @@ class BagWriter:
     # -- closing ------------------------------------------------------------------------------------------
     def rosbag2_metadata(self) -> dict[str, Any]:
         """The BagMetadata rosbag2 (Jazzy, version 9) would serialize for this bag so far."""
-        start = self._start_ns or 0
+        start = self.time_origin_ns if self._start_ns is None else self._start_ns
         duration = (self._end_ns - start) if self._end_ns is not None else 0
         name = self.path.name if self.path is not None else ''
         topics = [{
             'topic_metadata': {
                 'name': topic, 'type': t.msgtype, 'serialization_format': 'cdr',
-                'offered_qos_profiles': parse_offered_qos_profiles(t.qos_yaml),
+                'offered_qos_profiles': t.offered,
                 'type_description_hash': t.type_hash},
             'message_count': t.count} for topic, t in self._topics.items()]
         return {
@@ -208,7 +224,7 @@ class BagWriter:
             'relative_file_paths': [name],
             'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
                        'duration': {'nanoseconds': duration}, 'message_count': self.message_count}],
-            'custom_data': {},
+            'custom_data': {TIME_ORIGIN_KEY: str(self.time_origin_ns)},
             'ros_distro': os.environ.get('ROS_DISTRO', 'jazzy'),
         }
 
@@ -224,6 +240,8 @@ class BagWriter:
             return
         self.closed = True
         try:
+            for topic, t in self._topics.items():   # topics without a message are in the summary too
+                self._channel(t, topic)
             self._writer.flush()  # the open chunk first, so data precede the metadata records
             meta = yaml.safe_dump(self.rosbag2_metadata(), sort_keys=False, default_flow_style=False)
             self._writer.add_metadata('rosbag2', {'serialized_metadata': meta})
@@ -239,3 +257,8 @@ class BagWriter:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def _yaml(profiles: list[dict[str, Any]]) -> str:
+    """The channel metadata value ``offered_qos_profiles``: the profiles as a YAML list (rosbag2's form)."""
+    return yaml.safe_dump(list(profiles), sort_keys=False, default_flow_style=False)

@@ -1,10 +1,12 @@
 """Write an in-process run (a :class:`~parasync_core.timeseries.TimeSeries`) as a bag the graph would have recorded.
 
 Same topics, types, stamps and events as the rclpy graph (see :mod:`parasync_core.topics`), so the offline
-analysis cannot tell the two apart and one code path analyses both. ROS-free: messages are nested dicts
-serialized by :class:`parasync_record.bag_writer.BagWriter` (mcap_ros2's dynamic serializer).
+analysis cannot tell the two apart and one code path analyses both. ROS-free: messages are serialized by
+:mod:`parasync_core.wire`, the codec the nodes publish with.
 
-Stamps: tick k is at ``k · round(Ts · 1e9)`` ns, as integer nanoseconds; log time = stamp (simulated time).
+Stamps: tick k is at ``k · round(Ts · 1e9)`` ns, as integer nanoseconds; log time = the export's start wall time
++ stamp (as the recorder's: :class:`~parasync_record.bag_writer.BagWriter`). Offered QoS: the profile the graph's
+publisher of each topic offers (``parasync_core.topics.QOS``): an in-process run has no publishers to ask.
 
 What is written, per tick k = 0 … N−1 of the TimeSeries (N = ``len(ts.t)``):
 
@@ -36,26 +38,18 @@ import numpy as np
 
 from parasync_core import platforms
 from parasync_core import topics as tp
+from parasync_core import wire
 from parasync_core.timeseries import TimeSeries
 
 from .bag_writer import BagWriter
+from .qos import profile_of
 
 #: Default number of trajectory points per /reference/* message.
 DEFAULT_CHUNK = 100
 
 
-def _time(ns: int) -> dict:
-    """builtin_interfaces/Time (or Duration) from integer nanoseconds ≥ 0."""
-    sec, nsec = divmod(int(ns), 1_000_000_000)
-    return {'sec': sec, 'nanosec': nsec}
-
-
-def _header(ns: int) -> dict:
-    return {'stamp': _time(ns), 'frame_id': ''}
-
-
-def _event(**fields) -> dict:
-    return {'data': json.dumps(fields, sort_keys=False)}
+def _event(**fields) -> bytes:
+    return wire.encode_string(json.dumps(fields, sort_keys=False))
 
 
 def servo_period_of(ts: TimeSeries) -> float:
@@ -69,14 +63,13 @@ def servo_period_of(ts: TimeSeries) -> float:
 
 
 def _trajectory_chunks(names: list[str], pos: np.ndarray, vel: np.ndarray, acc: np.ndarray, tick: int,
-                       chunk_size: int) -> Iterable[tuple[int, dict]]:
-    """(first tick, JointTrajectory dict) per chunk of ``chunk_size`` points."""
+                       chunk_size: int) -> Iterable[bytes]:
+    """Serialized JointTrajectory per chunk of ``chunk_size`` points (stamp: the first point's tick)."""
     N = len(pos)
     for k0 in range(0, N, chunk_size):
         k1 = min(N, k0 + chunk_size)
-        points = [{'positions': pos[k].tolist(), 'velocities': vel[k].tolist(), 'accelerations': acc[k].tolist(),
-                   'effort': [], 'time_from_start': _time((k - k0) * tick)} for k in range(k0, k1)]
-        yield k0, {'header': _header(k0 * tick), 'joint_names': names, 'points': points}
+        yield wire.encode_joint_trajectory(k0 * tick, names, pos[k0:k1], vel[k0:k1], acc[k0:k1],
+                                           np.arange(k1 - k0, dtype=np.int64) * tick)
 
 
 def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: Iterable[str] = (),
@@ -89,8 +82,6 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
     also carries the meta's ``rig``, ``scenario`` and ``effort_limit`` when present. Returns the path. See the module docstring for the
     final tick.
     """
-    from .qos import offered_qos_profiles_yaml
-
     if chunk_size < 1:
         raise ValueError(f'chunk_size must be ≥ 1, got {chunk_size}')
     path = Path(path)
@@ -115,44 +106,41 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
     truth_names = tp.truth_names(n, platform.task_axes)
     t_end = (N - 1) * tick
 
+    states, true_states = wire.JointStateCodec(names), wire.JointStateCodec(truth_names)
     bag = BagWriter(path)
     try:
         for topic, msgtype in tp.TYPES.items():
             if topic == tp.DIAGNOSTICS or (topic == tp.TRUTH and truth is None):  # nothing to export
                 continue
-            bag.add_topic(topic, msgtype, offered_qos_profiles_yaml(tp.QOS[topic]))
+            bag.add_topic(topic, msgtype, [profile_of(tp.QOS[topic])])
         run_info = {'event': 'run_info', 'node': 'plant', 'servo_period': Ts, 'ticks': N, 'n_joints': n,
                     'platform': platform.name, 'sources': sources}
         run_info.update({k: ts.meta[k] for k in ('rig', 'scenario', 'effort_limit') if k in ts.meta})
-        bag.write_message(tp.EVENTS, _event(**run_info), 0)
+        bag.write(tp.EVENTS, _event(**run_info), 0)
         ctrl_info = {'event': 'controller_info', 'node': 'controller', 'law': law}
         ctrl_info.update({k: ts.meta[k] for k in ('command_limit',) if k in ts.meta})
-        bag.write_message(tp.EVENTS, _event(**ctrl_info), 0)
+        bag.write(tp.EVENTS, _event(**ctrl_info), 0)
         cabinet = {}
         for e in ts.meta.get('events', []):  # the cabinet's events, at their ticks, as the plant node sends them
             cabinet.setdefault(e['tick'], []).append(e)
         for k in range(N):
             ns = k * tick
             for e in cabinet.get(k, []):
-                bag.write_message(tp.EVENTS, _event(node='plant', **e), ns)
+                bag.write(tp.EVENTS, _event(node='plant', **e), ns)
             if k % chunk_size == 0:  # the trajectory node streams each chunk ahead of its first tick
-                bag.write_message(tp.REFERENCE_JOINT, next(joint_chunks)[1], ns)
-                bag.write_message(tp.REFERENCE_TASK, next(task_chunks)[1], ns)
-            bag.write_message(tp.CLOCK, {'clock': _time(ns)}, ns)
-            bag.write_message(tp.JOINT_STATES, {'header': _header(ns), 'name': names, 'position': q[k].tolist(),
-                                                'velocity': velocity[k].tolist(), 'effort': effort[k].tolist()},
-                              ns)
-            bag.write_message(tp.JOINT_COMMANDS, {'header': _header(ns), 'name': names, 'position': [],
-                                                  'velocity': [], 'effort': command[k].tolist()}, ns)
+                bag.write(tp.REFERENCE_JOINT, next(joint_chunks), ns)
+                bag.write(tp.REFERENCE_TASK, next(task_chunks), ns)
+            bag.write(tp.CLOCK, wire.encode_clock(ns), ns)
+            bag.write(tp.JOINT_STATES, states.encode(ns, q[k], velocity[k], effort[k]), ns)
+            bag.write(tp.JOINT_COMMANDS, states.encode(ns, effort=command[k]), ns)
             if truth is not None:
-                bag.write_message(tp.TRUTH, {'header': _header(ns), 'name': truth_names,
-                                             'position': truth[k].tolist(), 'velocity': [], 'effort': []}, ns)
+                bag.write(tp.TRUTH, true_states.encode(ns, truth[k]), ns)
         plant = {tp.CLOCK: N, tp.JOINT_STATES: N, **({tp.TRUTH: N} if truth is not None else {})}
         published = {'plant': plant, 'controller': {tp.JOINT_COMMANDS: N},
                      'trajectory': {tp.REFERENCE_JOINT: n_chunks, tp.REFERENCE_TASK: n_chunks}}
         for node, counts in published.items():
-            bag.write_message(tp.EVENTS, _event(event='published', node=node, counts=counts), t_end)
-        bag.write_message(tp.EVENTS, _event(event='run_complete', node='plant', ticks=N), t_end)
+            bag.write(tp.EVENTS, _event(event='published', node=node, counts=counts), t_end)
+        bag.write(tp.EVENTS, _event(event='run_complete', node='plant', ticks=N), t_end)
     finally:
         bag.close(extra_metadata={'source': 'export', 'law': law,
                                   'final_tick': 'ticks 0..N-1 only; applied[N-1] not written'})

@@ -1,51 +1,49 @@
-"""QoS of :mod:`parasync_core.topics` as rosbag2 metadata YAML (ROS-free; rclpy profiles:
-:func:`parasync_ros.qos.to_rclpy`)."""
+"""QoS profiles in rosbag2's metadata form (version 9, Jazzy: policies by name, durations as sec / nsec). ROS-free;
+rclpy profiles: :func:`parasync_ros.qos.to_rclpy`."""
 from __future__ import annotations
 
 from typing import Any
 
-import yaml
-
 from parasync_core.topics import Qos
 
-#: How Fast DDS reports an infinite deadline / lifespan / lease duration in offered profiles.
-INFINITE = {'sec': 2147483647, 'nsec': 4294967295}
+#: An infinite deadline / lifespan / lease duration, as rmw reports it (RMW_DURATION_INFINITE: 2⁶³ − 1 ns).
+INFINITE_NS = 2**63 - 1
+NS = 1_000_000_000
 
 _RELIABILITY = ('reliable', 'best_effort')
 _DURABILITY = ('volatile', 'transient_local')
 
 
-def _check(qos: Qos) -> None:
+def _duration(ns: int) -> dict[str, int]:
+    sec, nsec = divmod(int(ns), NS)
+    return {'sec': sec, 'nsec': nsec}
+
+
+def offered_profile(history: str, depth: int, reliability: str, durability: str, deadline_ns: int = INFINITE_NS,
+                    lifespan_ns: int = INFINITE_NS, liveliness: str = 'automatic',
+                    liveliness_lease_duration_ns: int = INFINITE_NS,
+                    avoid_ros_namespace_conventions: bool = False) -> dict[str, Any]:
+    """One offered profile as rosbag2 writes it (policy names lower case, e.g. ``keep_last``, ``unknown``)."""
+    return {
+        'history': history,
+        'depth': int(depth),
+        'reliability': reliability,
+        'durability': durability,
+        'deadline': _duration(deadline_ns),
+        'lifespan': _duration(lifespan_ns),
+        'liveliness': liveliness,
+        'liveliness_lease_duration': _duration(liveliness_lease_duration_ns),
+        'avoid_ros_namespace_conventions': bool(avoid_ros_namespace_conventions),
+    }
+
+
+def profile_of(qos: Qos) -> dict[str, Any]:
+    """The profile a publisher with the project's ``qos`` offers (what the in-process export writes, having no
+    publishers to ask; the recorder records what the publishers' endpoints report)."""
     if qos.reliability not in _RELIABILITY:
         raise ValueError(f'reliability must be one of {_RELIABILITY}, got {qos.reliability!r}')
     if qos.durability not in _DURABILITY:
         raise ValueError(f'durability must be one of {_DURABILITY}, got {qos.durability!r}')
     if qos.depth < 1:
         raise ValueError(f'depth must be ≥ 1, got {qos.depth}')
-
-
-def offered_qos_profile(qos: Qos) -> dict[str, Any]:
-    """One offered profile as rosbag2 (metadata version 9, Jazzy) writes it: policies by name."""
-    _check(qos)
-    return {
-        'history': 'keep_last',
-        'depth': int(qos.depth),
-        'reliability': qos.reliability,
-        'durability': qos.durability,
-        'deadline': dict(INFINITE),
-        'lifespan': dict(INFINITE),
-        'liveliness': 'automatic',
-        'liveliness_lease_duration': dict(INFINITE),
-        'avoid_ros_namespace_conventions': False,
-    }
-
-
-def offered_qos_profiles_yaml(qos: Qos) -> str:
-    """The channel metadata value ``offered_qos_profiles``: a YAML list with the one publisher profile."""
-    return yaml.safe_dump([offered_qos_profile(qos)], sort_keys=False, default_flow_style=False)
-
-
-def parse_offered_qos_profiles(text: str) -> list[dict[str, Any]]:
-    """The list of profiles in an ``offered_qos_profiles`` YAML string ('' → [])."""
-    data = yaml.safe_load(text) if text else None
-    return list(data or [])
+    return offered_profile('keep_last', qos.depth, qos.reliability, qos.durability)

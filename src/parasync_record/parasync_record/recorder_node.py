@@ -47,7 +47,7 @@ from parasync_ros.params import flat_from_node, params_files, redeclare_describe
 from parasync_ros.qos import to_rclpy
 
 from .bag_writer import BagWriter
-from .qos import offered_qos_profiles_yaml
+from .qos import offered_profile
 from .recorder_params import RECORDER, check_run
 
 EXIT_OK = 0
@@ -108,7 +108,8 @@ class Recorder(Node):
 
     def _setup(self) -> None:
         for topic in self.topics:
-            self.bag.add_topic(topic, tp.TYPES[topic], offered_qos_profiles_yaml(tp.QOS[topic]))
+            self.bag.add_topic(topic, tp.TYPES[topic])
+        self._unoffered = set(self.topics)       # topics whose offered QoS the bag has not been given yet
         self.published: dict[str, dict[str, int]] = {}
         self.events_seen = 0
         self.clock_ns: int | None = None
@@ -191,16 +192,27 @@ class Recorder(Node):
         counts = {topic: sub.get_publisher_count() for topic, sub in self.subs.items()}
         if counts == self.matched:
             return False
+        for topic in self.topics:
+            self.offer(topic)
         self.matched = counts
         self.publish_event({'event': 'recorder_matched', 'node': _NAME, 'publishers': counts})
         return True
+
+    def offer(self, topic: str) -> None:
+        """Hand the bag the QoS profiles the publishers of ``topic`` offer, as their endpoints report them."""
+        self.bag.offer(topic, [endpoint_profile(i.qos_profile) for i in self.get_publishers_info_by_topic(topic)])
+        self._unoffered.discard(topic)
 
     # -- receiving ----------------------------------------------------------------------------------------
     def publish_event(self, event: dict) -> None:
         self.events_pub.publish(String(data=json.dumps(event)))
 
     def write(self, topic: str, data: bytes) -> None:
-        """Record one serialized message with its simulated stamp as log and publish time."""
+        """Record one serialized message at its sim stamp (log and publish time: the bag's origin + stamp; a
+        String at the latest /clock, else the latest JointState stamp); a topic's first message comes with the
+        profiles its publishers offer."""
+        if topic in self._unoffered:
+            self.offer(topic)
         if self._stamped[topic]:
             t = wire.stamp_ns(data)
             if topic == tp.CLOCK:
@@ -209,7 +221,7 @@ class Recorder(Node):
                 self.header_ns = t
         else:
             t = self.clock_ns if self.clock_ns is not None else self.header_ns
-        self.bag.write_raw(topic, data, t, t)
+        self.bag.write(topic, data, t)
         if topic == tp.EVENTS:
             self._on_event(data)
 
@@ -307,6 +319,14 @@ class Recorder(Node):
         if not self.bag.closed:
             self.close()
         super().destroy_node()
+
+
+def endpoint_profile(q) -> dict[str, Any]:
+    """The rosbag2 form of the QoSProfile an endpoint reports (a remote writer's history is ``unknown``, depth 0:
+    discovery does not carry them)."""
+    return offered_profile(q.history.name.lower(), q.depth, q.reliability.name.lower(), q.durability.name.lower(),
+                           q.deadline.nanoseconds, q.lifespan.nanoseconds, q.liveliness.name.lower(),
+                           q.liveliness_lease_duration.nanoseconds, q.avoid_ros_namespace_conventions)
 
 
 def main() -> None:

@@ -1,15 +1,6 @@
-"""Integer-nanosecond sim stamps ↔ builtin_interfaces messages (tick k ↔ k · round(Ts · 1e9) ns)."""
+"""Sim stamps of builtin_interfaces messages → integer nanoseconds and ticks (tick k ↔ k · round(Ts · 1e9) ns);
+the other way is :mod:`parasync_core.wire`'s."""
 from __future__ import annotations
-
-from builtin_interfaces.msg import Duration, Time
-
-
-def time_msg(ns: int) -> Time:
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
-
-def duration_msg(ns: int) -> Duration:
-    return Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 def ns_of(stamp) -> int:

@@ -9,26 +9,22 @@ from __future__ import annotations
 
 import numpy as np
 from rosgraph_msgs.msg import Clock
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory
 
-from parasync_core import topics
+from parasync_core import topics, wire
 from parasync_core.setups import reference_from
 from parasync_core.sim.reference import reference_arrays
 from parasync_ros import graph
-from parasync_ros.stamps import duration_msg, tick_of, time_msg
+from parasync_ros.stamps import tick_of
 
 NAME = 'trajectory'
 
 
 def chunk_message(names: list[str], k0: int, tick_ns: int, pos: np.ndarray, vel: np.ndarray,
-                  acc: np.ndarray) -> JointTrajectory:
-    """One chunk of reference points starting at tick ``k0``."""
-    msg = JointTrajectory(joint_names=names)
-    msg.header.stamp = time_msg(k0 * tick_ns)
-    msg.points = [JointTrajectoryPoint(positions=p.tolist(), velocities=v.tolist(), accelerations=a.tolist(),
-                                       time_from_start=duration_msg(j * tick_ns))
-                  for j, (p, v, a) in enumerate(zip(pos, vel, acc))]
-    return msg
+                  acc: np.ndarray) -> bytes:
+    """One chunk of reference points starting at tick ``k0``, serialized (published as it is)."""
+    return wire.encode_joint_trajectory(k0 * tick_ns, names, pos, vel, acc,
+                                        np.arange(len(pos), dtype=np.int64) * tick_ns)
 
 
 class TrajectoryNode(graph.GraphNode):
