@@ -202,6 +202,42 @@ def test_best_effort_stream_readers_record_what_arrives_and_say_whether_it_is_al
         assert 0 <= stamps[0] and stamps[-1] < N * TICK
 
 
+def test_a_reader_history_is_as_deep_as_its_qos_asks():
+    """config/fastdds.xml lifts Fast DDS's max_samples = 5000 on every history: a reader as deep as the recorder's
+    (queue_depth) that takes nothing keeps the newest queue_depth of queue_depth + 2000 samples, keep-last. At
+    Fast DDS's defaults it held the first 5000 and refused the rest (a best-effort reader loses them, late in a
+    burst); reliable here on both sides, so nothing is lost in transport and no timing matters."""
+    import rclpy
+    from rclpy.duration import Duration
+    from rosgraph_msgs.msg import Clock
+
+    from parasync_core import wire
+    from parasync_record.recorder_params import DEFAULT_QUEUE_DEPTH
+    from parasync_ros.qos import to_rclpy
+
+    depth, n, topic = DEFAULT_QUEUE_DEPTH, DEFAULT_QUEUE_DEPTH + 2000, '/history_depth'
+    assert os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] == str(ROOT / 'config' / 'fastdds.xml')
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        writer, reader = (rclpy.create_node(name, context=ctx) for name in ('history_writer', 'history_reader'))
+        pub = writer.create_publisher(Clock, topic, to_rclpy(tp.Qos(n)))
+        sub = reader.create_subscription(Clock, topic, lambda m: None, to_rclpy(tp.Qos(depth)), raw=True)
+        deadline = time.monotonic() + PATIENCE
+        while (pub.get_subscription_count() < 1 or sub.get_publisher_count() < 1) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        for k in range(n):
+            pub.publish(wire.encode_clock(k))
+        assert pub.wait_for_all_acked(Duration(seconds=PATIENCE))
+        got = []
+        with sub.handle:
+            while (m := sub.handle.take_message(Clock, True)) is not None:
+                got.append(wire.stamp_ns(m[0]))
+        assert got == list(range(n - depth, n))
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
 def test_an_unknown_stream_reliability_stops_the_recorder_naming_the_parameter(tmp_path):
     rec = start_recorder(ros_env(), tmp_path / 'x.mcap', 'stream_reliability:=sometimes')
     out = rec.communicate(timeout=PATIENCE)[0]

@@ -338,14 +338,21 @@ def _header_and_names(data: bytes, what: str) -> tuple[int, str, list[str], int]
     """stamp_ns, frame_id, names and the offset after the names (std_msgs/Header + string[])."""
     sec, nsec = _STAMP.unpack_from(data, 4)
     frame_id, pos = _string(data, 12, 'header.frame_id')
-    n, pos = _u32(data, pos, f'len({what})')
-    if 4 * n > len(data) - pos:
-        raise _short(f'{n} {what}', pos + 4 * n, len(data))
-    names = []
+    names, pos = _strings(data, pos, what)
+    return sec * NS + nsec, frame_id, names, pos
+
+
+def _strings(data: bytes, pos: int, what: str, n: int | None = None) -> tuple[list[str], int]:
+    """``n`` strings from ``pos`` (None: a string[] sequence, its count first); returns them and the offset after."""
+    if n is None:
+        n, pos = _u32(data, pos, f'len({what})')
+        if 4 * n > len(data) - pos:
+            raise _short(f'{n} {what}', pos + 4 * n, len(data))
+    out = []
     for i in range(n):
         s, pos = _string(data, pos, f'{what}[{i}]')
-        names.append(s)
-    return sec * NS + nsec, frame_id, names, pos
+        out.append(s)
+    return out, pos
 
 
 def stamp_ns(data: bytes) -> int:
@@ -626,19 +633,12 @@ def decode_diagnostics(data: bytes) -> Diagnostics:
         if pos >= len(data):
             raise _short(f'status[{i}].level', pos + 1, len(data))
         level, pos = data[pos], pos + 1
-        texts = []
-        for field in ('name', 'message', 'hardware_id'):
-            text, pos = _string(data, pos, f'status[{i}].{field}')
-            texts.append(text)
+        texts, pos = _strings(data, pos, f'status[{i}].name, message, hardware_id', 3)
         m, pos = _u32(data, pos, f'len(status[{i}].values)')
         if 8 * m > len(data) - pos:
             raise _short(f'{m} status[{i}].values', pos + 8 * m, len(data))
-        values = []
-        for j in range(m):
-            key, pos = _string(data, pos, f'status[{i}].values[{j}].key')
-            value, pos = _string(data, pos, f'status[{i}].values[{j}].value')
-            values.append((key, value))
-        status.append(DiagnosticStatus(level, *texts, tuple(values)))
+        kv, pos = _strings(data, pos, f'status[{i}].values (key, value)', 2 * m)
+        status.append(DiagnosticStatus(level, *texts, tuple(zip(kv[::2], kv[1::2]))))
     return Diagnostics(stamp, frame_id, status)
 
 
