@@ -175,9 +175,10 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path):
 
 def test_best_effort_stream_readers_record_what_arrives_and_say_whether_it_is_all(tmp_path):
     """Best-effort readers are resent nothing: a recorder the machine does not let keep up loses samples in
-    transport (an unpaced 5000-tick burst under load lost up to 15 % of it, late in the burst, with the old wait
-    loop and the graph's alike), never reaches the announced counts and stops on its no-message timeout
-    instead. Either way it records in order, never twice, closes a clean bag and says which it was — exit 0 and
+    transport (an unpaced burst beside two busy processes lost samples in 7 of 40 runs with the graph's wait loop
+    and 6 of 40 with the old one, interleaved: Fast DDS's shared-memory port queue of 512 messages overflows while
+    the recorder's receive thread waits for a CPU, so one tick and then a block 256 ticks later go missing from both
+    streams), never reaches the announced counts and stops on its no-message timeout instead. Either way it records in order, never twice, closes a clean bag and says which it was — exit 0 and
     completed, or exit 3 and not. Paced, as the lock-step graph paces its streams, a loss is rare."""
     env = ros_env()
     out = tmp_path / 'be.mcap'
