@@ -35,24 +35,26 @@ def build() -> tuple:
     return (plant, controller) + ((recorder,) if recorder else ())
 
 
-def run(nodes: tuple) -> None:
+def run(nodes: tuple) -> int:
     """The controller's start-up (matched, first reference, ``ready``), the plant's run, the controller's end;
     then the recorder closes the bag once it holds every message the nodes announced (also after an error or
-    Ctrl-C: then incomplete, and it says so)."""
+    Ctrl-C: then incomplete, and it says so). A bag that could not be written does not stop the cabinet: the run
+    goes to its end and the exit status is the recorder's (5). Returns the exit status."""
     plant, controller, *rec = nodes
+    code = 0
     try:
         controller.start()
         plant.run()
         controller.spin_until(controller.done, 'the end of the run')
         controller.end()
         if rec:
-            plant.spin_until(rec[0].is_complete, 'every announced message in the bag', rec[0].timeout)
-            rec[0].completed = True
-            rec[0].request_stop('complete')
+            plant.spin_until(rec[0].finished, 'every announced message in the bag', rec[0].timeout)
+            rec[0].end_of_run()
     finally:
         if rec:
             rec[0].request_stop('cabinet stopped')
-            rec[0].close()
+            code = rec[0].close()
+    return code
 
 
 def main() -> None:

@@ -14,7 +14,9 @@ known by then, and the rosbag2 record at close lists every profile offered over 
 
 Durability: the file is written unbuffered, so every finished chunk is in the kernel when the next message
 arrives; a SIGKILL loses at most the chunk that was still open (and the summary / footer / metadata, which
-:mod:`parasync_record.bag_reader` detects and reports as ``truncated``).
+:mod:`parasync_record.bag_reader` detects and reports as ``truncated``). A write that fails (a full disk:
+``ENOSPC``) is cut back to the end of the last whole record and the writer stops (:attr:`BagWriter.failed`): the
+bag stays readable up to its last complete chunk, as after a SIGKILL.
 """
 from __future__ import annotations
 
@@ -73,11 +75,18 @@ class _Unbuffered:
         self._pos = 0
 
     def write(self, data) -> int:
-        view = memoryview(data).cast('B')
-        while view:
-            n = os.write(self._fd, view)
-            view = view[n:]
-            self._pos += n
+        """All of ``data`` (one or more whole MCAP records), or nothing: on an error the file is truncated back to
+        where this write began, so it ends after a whole record, and the error is raised."""
+        view, start = memoryview(data).cast('B'), self._pos
+        try:
+            while view:
+                n = os.write(self._fd, view)
+                view = view[n:]
+                self._pos += n
+        except OSError:
+            os.ftruncate(self._fd, start)     # frees what the partial record took; allowed on a full disk
+            self._pos = start
+            raise
         return len(data)
 
     def tell(self) -> int:
@@ -137,6 +146,8 @@ class BagWriter:
         self._start_ns: int | None = None
         self._end_ns: int | None = None
         self.closed = False
+        #: the write error that stopped this writer (the file then ends after its last whole record), else None
+        self.failed: OSError | None = None
 
     # -- topics -------------------------------------------------------------------------------------------
     def add_topic(self, topic: str, msgtype: str, offered: list[dict[str, Any]] = (),
@@ -182,10 +193,16 @@ class BagWriter:
     def write_raw(self, topic: str, data: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
         """Append serialized CDR ``data`` on ``topic`` at MCAP log time ``log_time_ns`` (publish time: the same
         unless given; sequence numbers count per channel from 0)."""
+        if self.failed is not None:
+            raise self.failed
         t = self._topics[topic]
-        self._writer.add_message(channel_id=self._channel(t, topic), log_time=log_time_ns, data=data,
-                                 publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
-                                 sequence=t.count)
+        try:
+            self._writer.add_message(channel_id=self._channel(t, topic), log_time=log_time_ns, data=data,
+                                     publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
+                                     sequence=t.count)
+        except OSError as exc:
+            self.failed = exc
+            raise
         t.count += 1
         if self._start_ns is None or log_time_ns < self._start_ns:
             self._start_ns = log_time_ns
@@ -230,27 +247,40 @@ class BagWriter:
 
     def flush(self) -> None:
         """Close the open chunk and write it out now (crash safety: a SIGKILL loses only what came after)."""
-        if not self.closed:
-            self._writer.flush()
+        if not self.closed and self.failed is None:
+            try:
+                self._writer.flush()
+            except OSError as exc:
+                self.failed = exc
+                raise
 
     def close(self, extra_metadata: dict[str, str] | None = None) -> None:
         """Finish the file: the ``rosbag2`` metadata record (``serialized_metadata`` YAML), the ``parasync``
-        record with ``extra_metadata`` if given (values made str), summary, footer. Idempotent."""
+        record with ``extra_metadata`` if given (values made str), summary, footer. Idempotent. A writer that
+        :attr:`failed` only closes its file (which ends after its last whole record); a write error while closing
+        makes it :attr:`failed` and is raised."""
         if self.closed:
             return
         self.closed = True
         try:
-            for topic, t in self._topics.items():   # topics without a message are in the summary too
-                self._channel(t, topic)
-            self._writer.flush()  # the open chunk first, so data precede the metadata records
-            meta = yaml.safe_dump(self.rosbag2_metadata(), sort_keys=False, default_flow_style=False)
-            self._writer.add_metadata('rosbag2', {'serialized_metadata': meta})
-            if extra_metadata:
-                self._writer.add_metadata('parasync', {str(k): str(v) for k, v in extra_metadata.items()})
-            self._writer.finish()
+            if self.failed is None:
+                self._finish(extra_metadata)
+        except OSError as exc:
+            self.failed = exc
+            raise
         finally:
             if self._file is not None:
                 self._file.close()
+
+    def _finish(self, extra_metadata: dict[str, str] | None) -> None:
+        for topic, t in self._topics.items():   # topics without a message are in the summary too
+            self._channel(t, topic)
+        self._writer.flush()  # the open chunk first, so data precede the metadata records
+        meta = yaml.safe_dump(self.rosbag2_metadata(), sort_keys=False, default_flow_style=False)
+        self._writer.add_metadata('rosbag2', {'serialized_metadata': meta})
+        if extra_metadata:
+            self._writer.add_metadata('parasync', {str(k): str(v) for k, v in extra_metadata.items()})
+        self._writer.finish()
 
     def __enter__(self) -> 'BagWriter':
         return self

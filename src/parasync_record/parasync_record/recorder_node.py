@@ -19,6 +19,9 @@ before its first message (get_subscription_count() alone is one-sided: early sam
 With ``stop_on_complete``, once every node in ``expect_nodes`` has done so and the bag
 holds at least the announced counts, the recorder closes the bag and exits 0. SIGINT / SIGTERM close the bag
 cleanly (summary, footer, metadata) and exit 0; the timeout closes it too and exits 3 (run incomplete).
+A write that fails (a full disk) stops the writing, not the recorder: one line in its log, the bag ends after its
+last complete chunk (:class:`~.bag_writer.BagWriter`), the recorder goes on taking (and dropping) messages so the
+graph runs to its end undisturbed, and exits 5 (:data:`EXIT_WRITE_FAILED`) when every node has announced its counts.
 The ``parasync`` metadata record holds the counts, the announced counts and whether the run completed.
 
 Loop: :class:`parasync_ros.graph.Loop`, as every graph node's — one rcl wait set built once, serialized takes
@@ -52,6 +55,8 @@ from .recorder_params import RECORDER, check_run
 
 EXIT_OK = 0
 EXIT_TIMEOUT = 3
+#: a write to the bag failed (e.g. ENOSPC): the run went on, the bag ends after its last complete chunk
+EXIT_WRITE_FAILED = 5
 #: Longest a wait blocks, so signals and the timeout are seen promptly (the loop never waits when busy).
 WAIT_S = 0.1
 #: The recorder's parameters that may change while it records.
@@ -119,7 +124,8 @@ class Recorder(Node):
         self.last_message = time.monotonic()
         self.first_message: float | None = None
         self._stamped = {t: tp.TYPES[t] in wire.STAMPED_TYPES for t in self.topics}
-        self._written = 0                        # bag.message_count when activity was last noted
+        self.received = 0                        # messages taken (written, or dropped after a write failed)
+        self._seen = 0                           # ``received`` when activity was last noted
 
         self.subs = {topic: self.create_subscription(message_class(tp.TYPES[topic]), topic, self._write_cb(topic),
                                                      self._reader_qos(topic), raw=True)
@@ -164,9 +170,9 @@ class Recorder(Node):
 
     def _note_activity(self, now: float) -> bool:
         """Whether messages were written since the last call (then ``last_message`` = now)."""
-        if self.bag.message_count == self._written:
+        if self.received == self._seen:
             return False
-        self._written = self.bag.message_count
+        self._seen = self.received
         if self.first_message is None:
             self.first_message = now
         self.last_message = now
@@ -177,9 +183,12 @@ class Recorder(Node):
         chunk every ``flush_every`` s."""
         now = time.monotonic()
         self._note_activity(now)
-        if self.flush_every and now - self._flushed_at >= self.flush_every:
+        if self.flush_every and now - self._flushed_at >= self.flush_every and self.bag.failed is None:
             self._flushed_at = now
-            self.bag.flush()
+            try:
+                self.bag.flush()
+            except OSError as exc:
+                self._stop_writing(exc)
         self.announce_matched()
 
     def announce_matched(self) -> bool:
@@ -210,7 +219,8 @@ class Recorder(Node):
     def write(self, topic: str, data: bytes) -> None:
         """Record one serialized message at its sim stamp (log and publish time: the bag's origin + stamp; a
         String at the latest /clock, else the latest JointState stamp); a topic's first message comes with the
-        profiles its publishers offer."""
+        profiles its publishers offer. After a failed write it is only taken (see the module docstring)."""
+        self.received += 1
         if topic in self._unoffered:
             self.offer(topic)
         if self._stamped[topic]:
@@ -221,9 +231,18 @@ class Recorder(Node):
                 self.header_ns = t
         else:
             t = self.clock_ns if self.clock_ns is not None else self.header_ns
-        self.bag.write(topic, data, t)
+        if self.bag.failed is None:
+            try:
+                self.bag.write(topic, data, t)
+            except OSError as exc:
+                self._stop_writing(exc)
         if topic == tp.EVENTS:
             self._on_event(data)
+
+    def _stop_writing(self, exc: OSError) -> None:
+        """The bag could not be written: say so once; the writer has cut the file back to its last whole record."""
+        self.get_logger().error(f'stopped writing {self.output} at t = {self.header_ns * 1e-9:.4f} s: '
+                                f'{exc.strerror or exc}; the bag ends after its last complete chunk, the run goes on')
 
     def _on_event(self, data: bytes) -> None:
         self.events_seen += 1
@@ -246,10 +265,22 @@ class Recorder(Node):
         return want
 
     def is_complete(self) -> bool:
-        if not all(n in self.published for n in self.expect_nodes):
+        if not all(n in self.published for n in self.expect_nodes) or self.bag.failed is not None:
             return False
         have = self.bag.counts()
         return all(have.get(t, 0) >= n for t, n in self.expected_counts().items())
+
+    def finished(self) -> bool:
+        """The run is over for the recorder: the bag holds every announced message, or (after a failed write)
+        every expected node has announced its counts."""
+        if self.bag.failed is not None:
+            return all(n in self.published for n in self.expect_nodes)
+        return self.is_complete()
+
+    def end_of_run(self) -> None:
+        """Stop once :meth:`finished`: complete, or with the write failure as the reason."""
+        self.completed = self.is_complete()
+        self.request_stop('complete' if self.completed else 'write failed')
 
     # -- main loop ----------------------------------------------------------------------------------------
     def request_stop(self, reason: str) -> None:
@@ -265,9 +296,8 @@ class Recorder(Node):
             self.loop.pump(WAIT_S)            # what has arrived, written; else a wait for it; housekeeping
             now = time.monotonic()
             took = self._note_activity(now)
-            if self.stop_on_complete and self.published and self.is_complete():
-                self.completed = True
-                self.request_stop('complete')
+            if self.stop_on_complete and self.published and self.finished():
+                self.end_of_run()
                 break
             if took:
                 if self.batch_s > 0:
@@ -294,6 +324,19 @@ class Recorder(Node):
         if not self.completed and self.stop_on_complete and self.published and self.is_complete():
             self.completed = True
         counts = self.bag.counts()
+        try:
+            self._close_bag(counts)
+        except OSError as exc:
+            self._stop_writing(exc)
+        total = sum(counts.values())
+        span = self.last_message - self.first_message if self.first_message is not None else 0.0
+        rate = f', {total / span:.0f} msg/s over {span:.2f} s' if span > 0 else ''
+        written = 'closed' if self.bag.failed is None else 'cut after its last complete chunk:'
+        self.get_logger().info(f'{written} {self.output} ({self.stop_reason}, completed={self.completed}{rate}): '
+                               f'{counts}')
+        return self._exit_code()
+
+    def _close_bag(self, counts: dict[str, int]) -> None:
         self.bag.close(extra_metadata={
             'node': _NAME,
             'completed': json.dumps(self.completed),
@@ -304,14 +347,10 @@ class Recorder(Node):
             'expect_nodes': json.dumps(self.expect_nodes),
             'topics': json.dumps(self.topics),
         })
-        total = sum(counts.values())
-        span = self.last_message - self.first_message if self.first_message is not None else 0.0
-        rate = f', {total / span:.0f} msg/s over {span:.2f} s' if span > 0 else ''
-        self.get_logger().info(f'closed {self.output} ({self.stop_reason}, completed={self.completed}{rate}): '
-                               f'{counts}')
-        return self._exit_code()
 
     def _exit_code(self) -> int:
+        if self.bag.failed is not None:
+            return EXIT_WRITE_FAILED
         return EXIT_TIMEOUT if self.stop_reason == 'timeout' and self.stop_on_complete else EXIT_OK
 
     def destroy_node(self) -> None:
