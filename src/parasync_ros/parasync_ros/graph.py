@@ -11,6 +11,7 @@ from __future__ import annotations
 import faulthandler
 import json
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -27,7 +28,7 @@ from parasync_core import topics
 from parasync_core.params.reader import ConfigError, Flat, Reader
 from parasync_core.setups import SHARED, declarations, load_run
 
-from . import params
+from . import fastdds_shm, params
 from .lifetime import stop_with_parent
 from .qos import profile
 
@@ -300,6 +301,15 @@ class GraphNode(Node):
             pub.wait_for_all_acked(rclpy.duration.Duration(seconds=5.0))
 
 
+def _interrupted(_signum: int, _frame) -> None:
+    """The first SIGINT / SIGTERM stops the node (KeyboardInterrupt); later ones are ignored, so they cannot break
+    into its teardown (the bag's close): when the run script dies, ``PR_SET_PDEATHSIG`` sends one SIGINT per thread
+    of the node, a burst of them."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
+    raise KeyboardInterrupt
+
+
 def main(node_name: str, build: Callable[[], Node | tuple[Node, ...]], run: Callable[..., int | None],
          signals: bool = True) -> None:
     """Jazzy-style main (ros2/demos talker.py): init, run, clean shutdown; config errors exit 2. ``build`` makes
@@ -307,6 +317,9 @@ def main(node_name: str, build: Callable[[], Node | tuple[Node, ...]], run: Call
     (None: 0). ``signals=False``: rclpy installs no SIGINT/SIGTERM handler, the node handles them itself (the
     recorder closes its bag and exits 0)."""
     params.preflight(sys.argv, node_name)
+    if signals:                  # before rclpy.init: rclpy's own handler shuts the context down, then calls this one
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, _interrupted)
     stop_with_parent()
     rclpy.init(args=sys.argv, signal_handler_options=None if signals else SignalHandlerOptions.NO)
     built = None
@@ -330,10 +343,13 @@ def main(node_name: str, build: Callable[[], Node | tuple[Node, ...]], run: Call
         # (eProsima/Fast-DDS#6513; seen once here, a trajectory node at 90 % CPU for minutes). It holds the GIL,
         # so only faulthandler's C watchdog can end it: stack to stderr, exit status 1, the run script names it.
         faulthandler.dump_traceback_later(TEARDOWN_TIMEOUT, exit=True)
+        shm = fastdds_shm.held_by(os.getpid())   # this process's Fast DDS files: removed below once released
         for node in (built if isinstance(built, tuple) else () if built is None else (built,)):
             node.destroy_node()
         rclpy.try_shutdown()
         faulthandler.cancel_dump_traceback_later()
+        for name in shm:                          # Fast DDS leaves port segments behind even on a clean exit
+            fastdds_shm.remove_if_unused(name)
     # Every file is closed and every participant gone: skip the interpreter's finalization, which spends ≈ 0.5 s
     # tearing numba's LLVM and Fast DDS's statics down after the run (per run of a job of many runs).
     sys.stdout.flush()
