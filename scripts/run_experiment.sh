@@ -13,9 +13,12 @@
 # A run never overwrites: an existing bag (or its logs or report) is refused before anything starts, unless
 # --overwrite asks to remove them first; a bag path another run is writing is refused while that run lives.
 # Exit status: 0 completed with the amplifiers enabled throughout; 4 completed, but the cabinet disabled them
-# (a trip or an e-stop; the first is printed); 2 refused before anything started; 130 interrupted; any other:
-# the status of the node that died.
-set -uo pipefail
+# (a trip or an e-stop; the first is printed); 5 completed, but the recorder could not write (disk full: the bag
+# ends after its last complete chunk); 2 refused before anything started; 130 interrupted (SIGINT, SIGTERM,
+# SIGHUP); any other: the status of the node that died.
+# After the checks the script becomes `parasync-run` (parasync_record/supervisor.py, same pid): it starts and
+# watches the nodes, honours SIGINT however the script was started, and cleans up after every kind of end.
+set -euo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv=${PARASYNC_VENV:-$root/.venv}
@@ -43,6 +46,7 @@ lock="$rundir/.$name.lock"
 
 # 1. Validate every configuration before starting any node, exactly as `parasync-sim --check` and the nodes do,
 #    and read how to start the graph (graph.deployment, graph.cpu_affinity; README "Speed"); then the bag path.
+deployment="" affinity="" servo_cpus="" other_cpus=""
 read -r deployment affinity servo_cpus other_cpus < <("$venv/bin/python" -c 'import os, sys
 from parasync_core.params.reader import ConfigError, load_param_files
 from parasync_record.recorder_params import check_run
@@ -55,17 +59,24 @@ except (ConfigError, OSError) as exc:
 print(f"[run] {len(sys.argv) - 1} file(s) OK: {cfg.plant.platform.name}, law {cfg.controller.law.name}, "
       f"{cfg.plant.ticks} ticks", file=sys.stderr)
 cpus = sorted(os.sched_getaffinity(0))
-print(g.deployment, g.cpu_affinity, cpus[0], ",".join(map(str, cpus[1:])) or "-")' "${configs[@]}")
-[ -n "${deployment:-}" ] || { echo "[run] configuration refused, nothing started" >&2; exit 2; }
+print(g.deployment, g.cpu_affinity, cpus[0], ",".join(map(str, cpus[1:])) or "-")' "${configs[@]}") || true
+[ -n "$deployment" ] || { echo "[run] configuration refused, nothing started" >&2; exit 2; }
 refuse() { echo "[run] $*; nothing started" >&2; exit 2; }
 mkdir -p -- "$rundir" 2>/dev/null && [ -w "$rundir" ] || refuse "cannot write the bag's directory $rundir"
 [ -d "$bag" ] && refuse "--bag $bag is a directory"
+room=$("$venv/bin/python" -c 'import sys
+from parasync_record.outputs import OutputError, writable_below
+try:
+    writable_below(sys.argv[1], sys.argv[2], "--bag")
+except OutputError as exc:
+    print(exc)' "$rundir" "$bag") || room="cannot check the room for $bag"
+[ -z "$room" ] || refuse "$room"
 if ! mkdir -- "$lock" 2>/dev/null; then
-  holder=$(cat "$lock/pid" 2>/dev/null)
+  holder=$(cat "$lock/pid" 2>/dev/null) || holder=
   [ -n "$holder" ] || refuse "$bag is being claimed by another run (lock $lock)"
   if kill -0 "$holder" 2>/dev/null; then refuse "$bag is being written by another run (pid $holder)"; fi
   # the run that held it is gone: rename the stale lock away (atomic: one of two runs wins) and claim afresh
-  mv -T -- "$lock" "$lock.stale.$$" 2>/dev/null && rm -rf -- "$lock.stale.$$"
+  if mv -T -- "$lock" "$lock.stale.$$" 2>/dev/null; then rm -rf -- "$lock.stale.$$"; fi
   mkdir -- "$lock" 2>/dev/null || refuse "$bag is being claimed by another run"
 fi
 echo $$ > "$lock/pid"
@@ -75,78 +86,20 @@ for f in "$bag" "$logs" "$report" "$rec_params"; do
   [ $overwrite -eq 1 ] || refuse "$f exists (a run never overwrites; --overwrite removes the old run's bag, logs and report)"
   rm -rf -- "$f"
 done
-pin_servo=() pin_other=()
-if [ "$affinity" = split ] && [ "$other_cpus" != - ]; then   # the lock-step pair on one core, the rest elsewhere
-  pin_servo=(taskset -c "$servo_cpus") pin_other=(taskset -c "$other_cpus")
-fi
+[ "$affinity" = split ] || other_cpus=-   # split: the lock-step process(es) on one core, the rest elsewhere
 
 parasync_claim_domain || exit 1
 trap 'parasync_release_domain; rm -rf -- "$lock"' EXIT
-params=(); for c in "${configs[@]}"; do params+=(--params-file "$c"); done
-rec_params="$rundir/$name.recorder.yaml"
 printf 'recorder:\n  ros__parameters:\n    output: %s\n' "$bag" > "$rec_params"
+mkdir -p -- "$logs"
+cpus="any | any"; [ "$other_cpus" = - ] || cpus="$servo_cpus | $other_cpus"
+echo "[run] domain $ROS_DOMAIN_ID, $deployment deployment, CPUs $cpus, bag $bag"
 
-start() { # start servo|other PKG EXE LOG [extra ros args...]
-  local role=$1 pkg=$2 exe=$3 log=$4; shift 4
-  local pin=("${pin_other[@]}"); [ "$role" = servo ] && pin=("${pin_servo[@]}")
-  if command -v ros2 >/dev/null 2>&1 && ros2 pkg prefix "$pkg" >/dev/null 2>&1; then
-    "${pin[@]}" ros2 run "$pkg" "$exe" --ros-args "${params[@]}" "$@" >"$log" 2>&1 &
-  else
-    "${pin[@]}" "$venv/bin/$exe" --ros-args "${params[@]}" "$@" >"$log" 2>&1 &
-  fi
-  pids[$exe]=$!
-}
-declare -A pids
-mkdir -p "$logs"
-export ROS_LOG_DIR="$logs/ros"           # rcl's own log files belong to the run too, not to ~/.ros/log
-echo "[run] domain $ROS_DOMAIN_ID, $deployment deployment, CPUs ${pin_servo[*]:-any} | ${pin_other[*]:-any}, bag $bag"
-if [ "$deployment" = composed ]; then   # plant + controller + recorder in one process, one loop
-  start other parasync_traj trajectory_node "$logs/trajectory.log"
-  start servo parasync_plant cabinet_node "$logs/cabinet.log" --params-file "$rec_params"
-  for n in plant controller recorder; do ln -s cabinet.log "$logs/$n.log"; done
-else
-  start other parasync_record recorder_node "$logs/recorder.log" --params-file "$rec_params"
-  start other parasync_traj trajectory_node "$logs/trajectory.log"
-  start servo parasync_control controller_node "$logs/controller.log"
-  start servo parasync_plant plant_node "$logs/plant.log"
-fi
-
-stop_all() { for n in "${!pids[@]}"; do kill -INT "${pids[$n]}" 2>/dev/null; done; }
-interrupted=0
-trap 'interrupted=1; echo "[run] interrupted: stopping every node (the bag is kept)"; stop_all' INT TERM
-
-# 3. Supervise: show the plant's progress; the first node to die with an error stops the run.
-tail --pid=$$ -n +1 -F "$logs/plant.log" 2>/dev/null | grep --line-buffered -E 'tick|complete|error' &
-tailer=$!
-status=0 failed=""
-while [ ${#pids[@]} -gt 0 ]; do
-  for n in "${!pids[@]}"; do
-    if ! kill -0 "${pids[$n]}" 2>/dev/null; then
-      wait "${pids[$n]}"; rc=$?
-      unset "pids[$n]"
-      if [ $rc -ne 0 ] && [ $interrupted -eq 0 ] && [ -z "$failed" ]; then
-        failed=$n status=$rc
-        if [ $keep_going -eq 1 ]; then
-          echo "[run] $n exited with status $rc — the other nodes run on (--keep-going)" >&2
-        else
-          echo "[run] $n exited with status $rc — stopping the other nodes; last lines of its log:" >&2
-          tail -n 5 "$logs/${n%_node}.log" >&2
-          stop_all
-        fi
-      fi
-    fi
-  done
-  sleep 0.2
-done
-kill $tailer 2>/dev/null; wait $tailer 2>/dev/null
-[ $interrupted -eq 1 ] && status=130
-echo "[run] bag: $bag"
-if [ $status -ne 0 ]; then
-  [ -n "$failed" ] && echo "[run] FAILED: $failed died (status $status); partial bag kept, logs in $logs" >&2
-  exit $status
-fi
-"$venv/bin/python" -m parasync_record.outcome "$bag" || status=$?   # 4: the cabinet stopped the amplifiers
-if [ $analysis -eq 1 ]; then
-  "$venv/bin/parasync-analyze" "$bag" -o "$report" || exit $?
-fi
-exit $status
+# 2. Start, supervise and end the run (the supervisor keeps this pid: the lock and the domain claim name it and
+#    are released by it). It runs the analysis after a completed run unless --no-analysis.
+args=(--bag "$bag" --logs "$logs" --rec-params "$rec_params" --lock "$lock" --deployment "$deployment"
+      --servo-cpus "$servo_cpus" --other-cpus "$other_cpus")
+[ $analysis -eq 1 ] && args+=(--report "$report")
+[ $keep_going -eq 1 ] && args+=(--keep-going)
+trap - EXIT
+exec "$venv/bin/parasync-run" "${args[@]}" -- "${configs[@]}"

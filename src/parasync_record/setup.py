@@ -22,6 +22,7 @@ setup(
             'recorder_node = parasync_record.recorder_node:main',
             'parasync-analyze = parasync_record.analyze:main',
             'parasync-sim = parasync_record.sim_cli:main',
+            'parasync-run = parasync_record.supervisor:main',
         ],
     },
 )

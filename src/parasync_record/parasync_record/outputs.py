@@ -27,7 +27,7 @@ def new_file(path: str | os.PathLike, what: str) -> Path:
         raise OutputError(f'{what} {p}: is a directory (give a file name)')
     if p.exists() or p.is_symlink():
         raise OutputError(f'{what} {p}: exists (a run never overwrites one; remove it or choose another path)')
-    _writable_below(p.parent, p, what)
+    writable_below(p.parent, p, what)
     return p
 
 
@@ -37,13 +37,14 @@ def report_dir(path: str | os.PathLike, what: str) -> Path:
     p = Path(path).expanduser().absolute()
     if p.exists() and not p.is_dir():
         raise OutputError(f'{what} {p}: exists and is not a directory')
-    _writable_below(p, p, what)
+    writable_below(p, p, what)
     return p
 
 
-def _writable_below(directory: Path, p: Path, what: str) -> None:
-    """The nearest existing ancestor of ``directory`` (itself included) is a writable directory with room."""
-    base = directory
+def writable_below(directory: str | os.PathLike, p: str | os.PathLike, what: str) -> None:
+    """The nearest existing ancestor of ``directory`` (itself included) is a writable directory with room for
+    output ``p`` (:data:`MIN_FREE`); else :class:`OutputError` naming ``what`` and ``p``."""
+    base = Path(directory)
     while not base.exists():
         base = base.parent
     if not base.is_dir():
