@@ -42,6 +42,15 @@ def tunable(setup, declaration, key: str) -> bool:
     return bool(declaration and declaration.runtime and key.startswith(f'gains.{setup.law.name}.'))
 
 
+def overflowed(missing: int, first: int, depth: int) -> str:
+    """What a gap in the ticks taken means. /joint_states is reliable and the plant skips no tick, so ticks
+    ``missing`` … ``first`` − 1 arrived and were dropped from a full history (``depth`` samples): the controller
+    fell behind by more than its queue holds (paused, or starved of CPU) while the plant went on without it."""
+    ticks = f'tick {missing}' if first == missing + 1 else f'ticks {missing}…{first - 1}'
+    return (f'{topics.JOINT_STATES} of {ticks} lost to a full queue (depth {depth}; tick {first} was taken next): '
+            'the controller fell behind — paused or starved of CPU — while the plant went on without its commands')
+
+
 class ControllerNode(graph.GraphNode):
     def __init__(self) -> None:
         super().__init__(NAME)
@@ -100,7 +109,7 @@ class ControllerNode(graph.GraphNode):
     def answer_ready_ticks(self) -> None:
         """Answer every buffered measurement, in tick order, whose reference is here."""
         if self.measurements and self.next_tick not in self.measurements and min(self.measurements) > self.next_tick:
-            self.lost = f'{topics.JOINT_STATES} of tick {self.next_tick} never arrived (tick {min(self.measurements)} did)'
+            self.lost = overflowed(self.next_tick, min(self.measurements), topics.QOS[topics.JOINT_STATES].depth)
         while self.next_tick in self.measurements:
             k = self.next_tick
             ref = self.buffer.get(k, self.need_task)
