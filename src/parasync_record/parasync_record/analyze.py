@@ -1,9 +1,9 @@
 """``parasync-analyze BAG [BAG ...] [-o OUT_DIR]``: Tables 1–3 of several bags on stdout, plus a report directory.
 
-Exit status: 0 on success, 1 if a bag cannot be read or analysed (the message names the file), 2 for usage
-errors (argparse) and for runs that cannot be compared (different platforms, servo periods or lengths, e.g. a
-killed run beside a complete one) unless ``--unequal`` is given, and for an ``-o`` that cannot be a writable
-directory (checked before any bag is read).
+Exit status: 0 on success; 2 (:data:`EXIT_REFUSED`, bad input, one line) for a bag that cannot be read or analysed
+(the message names the file), for usage errors (argparse), for runs that cannot be compared (different platforms,
+servo periods or lengths, e.g. a killed run beside a complete one) unless ``--unequal`` is given, and for an ``-o``
+that cannot be a writable directory (checked before any bag is read). Nothing is written when it refuses.
 """
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ import time
 from pathlib import Path
 
 from . import analysis, bag_reader, outputs, report
+
+EXIT_REFUSED = 2
 
 
 def _reader_errors() -> tuple[type[BaseException], ...]:
@@ -57,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
         outputs.report_dir(args.out_dir, '-o')
     except outputs.OutputError as exc:
         print(f'parasync-analyze: error: {exc}', file=sys.stderr)
-        return 2
+        return EXIT_REFUSED
     errors = _reader_errors()
     runs = []
     for bag in args.bags:
@@ -76,10 +78,10 @@ def main(argv: list[str] | None = None) -> int:
             if msg.startswith(f'{path}: '):  # the bag reader already names the file
                 msg = msg[len(f'{path}: '):]
             print(f'parasync-analyze: error: {path}: {msg}', file=sys.stderr)
-            return 1
+            return EXIT_REFUSED
         except Exception as e:  # noqa: BLE001 - a corrupt file can fail deep inside the readers
             print(f'parasync-analyze: error: {path}: cannot read bag ({type(e).__name__}: {e})', file=sys.stderr)
-            return 1
+            return EXIT_REFUSED
         print(f"{path}: law {run['law']}, {run['ticks']} ticks, {run['duration']:g} s "
               f"(analysed in {time.perf_counter() - t0:.2f} s)")
         for w in run['warnings']:
@@ -89,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     if differ:
         print(f'parasync-analyze: error: runs of different length, servo period or platform are not compared '
               f'(--unequal compares them anyway): {differ}', file=sys.stderr)
-        return 2
+        return EXIT_REFUSED
     out = report.write_report(runs, args.out_dir, figures=not args.no_figures)
     print()
     print(out['markdown_tables'])
