@@ -1,6 +1,7 @@
 """Helpers for tests that run the real node graph (separate processes over Fast DDS on localhost)."""
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -45,6 +46,22 @@ def wait_for_progress(log: Path, min_lines: int = 1, timeout: float = 180) -> No
             return
         time.sleep(0.1)
     raise TimeoutError(f'no progress in {log}')
+
+
+def node_pid(logs: Path, exe: str, timeout: float = 120) -> int:
+    """The pid of node ``exe`` of a run, from its supervisor's record ``<logs>/supervisor.json`` (the nodes run in a
+    process group of their own, not the script's)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            return json.loads((logs / 'supervisor.json').read_text())['pids'][exe]
+        except (OSError, ValueError, KeyError):
+            time.sleep(0.05)
+    raise TimeoutError(f'no pid of {exe} in {logs}')
+
+
+def kill_node(logs: Path, exe: str, sig: int = signal.SIGKILL) -> None:
+    os.kill(node_pid(logs, exe), sig)
 
 
 def ctrl_c(p: subprocess.Popen) -> None:

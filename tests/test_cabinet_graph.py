@@ -1,6 +1,5 @@
 """The cabinet's trips through the real node graph: watchdog after the controller dies, e-stop and re-enable."""
 import json
-import subprocess
 
 import numpy as np
 
@@ -26,7 +25,7 @@ def test_watchdog_disables_the_amplifiers_n_periods_after_the_controller_is_kill
                                                                   'graph.deployment': 'separate'}), rec),
                  '--no-analysis', '--keep-going')
     gr.wait_for_progress(tmp_path / 'watchdog.logs' / 'plant.log')
-    subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', 'controller_node'], check=True)
+    gr.kill_node(tmp_path / 'watchdog.logs', 'controller_node')
     out, _ = p.communicate(timeout=120)
     assert p.returncode != 0 and 'controller_node exited' in out
     ev = cabinet_events(bag)

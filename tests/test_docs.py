@@ -37,3 +37,18 @@ def _expand(path: str) -> list[str]:
     if not m:
         return [path]
     return [q for alt in m[1].split(',') for q in _expand(path[:m.start()] + alt + path[m.end():])]
+
+
+def test_the_exit_statuses_readme_names_are_the_code_s():
+    """"When things go wrong": every status in its table is one the code defines, and its case count is the
+    table test's."""
+    import test_faults_table
+    from parasync_core.sim.cabinet import EXIT_CABINET_STOPPED
+    from parasync_record.analyze import EXIT_REFUSED
+    from parasync_record.recorder_node import EXIT_WRITE_FAILED
+    from parasync_record.supervisor import EXIT_INTERRUPTED
+    text = (ROOT / 'README.md').read_text(encoding='utf-8')
+    section = text[text.index('### When things go wrong'):text.index('## Sweeps, robust tuning')]
+    statuses = {int(m) for m in re.findall(r'\| (\d+) \|\n', section)}
+    assert statuses == {0, EXIT_REFUSED, EXIT_CABINET_STOPPED, EXIT_WRITE_FAILED, EXIT_INTERRUPTED}
+    assert f'({len(test_faults_table.CASES)} bad inputs and faults' in section

@@ -2,7 +2,6 @@
 import importlib
 import json
 import signal
-import subprocess
 
 import numpy as np
 import pytest
@@ -158,7 +157,7 @@ def test_a_dead_controller_stops_the_run_and_is_named(tmp_path):
     p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 2.0, **SEPARATE, **{'graph.progress_every': 0.2})),
                  '--no-analysis')
     gr.wait_for_progress(tmp_path / 'dead.logs' / 'plant.log')
-    subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', 'controller_node'], check=True)
+    gr.kill_node(tmp_path / 'dead.logs', 'controller_node')
     out, _ = p.communicate(timeout=60)
     assert p.returncode != 0
     assert 'controller_node died' in out
@@ -171,7 +170,7 @@ def test_sigkill_of_the_recorder_leaves_a_partial_bag_the_analysis_marks_truncat
     over = gr.short_config(tmp_path, 8.0, **{'graph.progress_every': 0.2, 'graph.deployment': deployment})
     p = gr.start(bag, gr.configs('sc_dc', over), '--no-analysis')   # 8 s simulated: the kill lands mid-run
     gr.wait_for_progress(tmp_path / 'killed.logs' / 'plant.log', min_lines=4)
-    subprocess.run(['pkill', '-KILL', '-g', str(p.pid), '-f', process], check=True)
+    gr.kill_node(tmp_path / 'killed.logs', process)
     out, _ = p.communicate(timeout=60)
     assert p.returncode != 0 and f'{process} died' in out
     info = bag_reader.inspect(bag)

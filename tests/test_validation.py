@@ -18,28 +18,6 @@ from conftest import CONFIG
 BASE = str(CONFIG / 'tapmp_sim.yaml')
 
 
-@pytest.mark.parametrize('overlay,message', [
-    ('plant: {ros__parameters: {force_limit: [300.0, 300.0]}}',
-     'plant.force_limit: expected 3 numbers > 0 [N] (one per joint), got [300.0, 300.0]'),
-    ('plant: {ros__parameters: {encoder_lsb: "fine"}}',     # rcl would keep BASE's double: refused
-     "plant.encoder_lsb: 'fine' would be ignored by node plant: "),
-    ('plant: {ros__parameters: {encoder_lsb: on}}', 'plant.encoder_lsb: expected a finite number'),
-    ('controller: {ros__parameters: {gains: {sc_dc: {lambda_v: [150.0, -1.0, 108.5]}}}}',
-     'controller.gains.sc_dc.lambda_v: expected 3 finite numbers > 0 [N·s/m] (one per joint), got [150.0, -1.0, 108.5]'),
-    ('controller: {ros__parameters: {typo_key: 1}}', 'controller.typo_key: unknown parameter'),
-    ('trajectory: {ros__parameters: {servo_period: 5.0e-3}}', "differs from the plant's servo period"),
-    ('plant: {ros__parameters: [1, 2]}', "plant: 'ros__parameters' must be a mapping"),
-    ('{unclosed: [1, 2', 'bad.yaml: not valid YAML'),
-])
-def test_run_script_refuses_bad_configs_before_starting_any_node(tmp_path, overlay, message):
-    bad = tmp_path / 'bad.yaml'
-    bad.write_text(overlay + '\n')
-    done = gr.run(tmp_path / 'never.mcap', [BASE, str(bad)], timeout=60)
-    assert done.returncode == 2, done.stdout
-    assert message in done.stdout and 'nothing started' in done.stdout
-    assert not (tmp_path / 'never.mcap').exists()
-
-
 KEYS = ['plant.viscous', 'plant.seed', 'plant.encoder_lsb', 'plant.substeps', 'controller.command_limit',
         'controller.gains.sc_dc.D', 'controller.law', 'trajectory.chunk_points', '/**.servo_period']
 VALUES = st.one_of(st.none(), st.booleans(), st.integers(-5, 5), st.floats(allow_nan=True, allow_infinity=True),
