@@ -410,57 +410,52 @@ class Case:
     needs_mount: bool = False
 
 
-REFUSED = 'nothing started'
+#: configuration files: refused before any node starts, one line naming file, node and key (exit 2)
+#: (name, overlay file, message)
+CONFIG_CASES = [
+    ('not YAML', '{unclosed: [1, 2', 'bad.yaml: not valid YAML'),
+    ('a list, not a mapping', '[1, 2, 3]', 'expected a mapping of node names, got list'),
+    ('unknown node section', 'tracker: {ros__parameters: {a: 1}}', "unknown node section 'tracker'"),
+    ('ros__parameters not a mapping', 'plant: {ros__parameters: [1, 2]}', "'ros__parameters' must be a mapping"),
+    ('key typo', 'controller: {ros__parameters: {typo_key: 1}}', 'controller.typo_key: unknown parameter'),
+    ('gain not a number', 'controller: {ros__parameters: {gains: {sc_dc: {lambda_v: "fast"}}}}',
+     'controller.gains.sc_dc.lambda_v: expected 3 finite numbers > 0'),
+    ('wrong length', 'plant: {ros__parameters: {force_limit: [300.0, 300.0]}}',
+     'plant.force_limit: expected 3 numbers > 0 [N] (one per joint), got [300.0, 300.0]'),
+    ('NaN', 'plant: {ros__parameters: {body: {m2: .nan}}}', 'plant.body.m2: expected a finite'),
+    ('inf', 'controller: {ros__parameters: {gains: {sc_dc: {lambda_p: [.inf, 1.0, 1.0]}}}}',
+     'controller.gains.sc_dc.lambda_p: expected 3 finite numbers > 0'),
+    ('negative gain', 'controller: {ros__parameters: {gains: {sc_dc: {lambda_v: [150.0, -1.0, 108.5]}}}}',
+     'got [150.0, -1.0, 108.5]'),
+    ('zero servo period', '/**: {ros__parameters: {servo_period: 0.0}}',
+     'servo_period: expected a finite number 1e-06 … 1 [s], got 0.0'),
+    ('negative servo period', '/**: {ros__parameters: {servo_period: -1.0e-4}}',
+     'servo_period: expected a finite number 1e-06 … 1 [s], got -0.0001'),
+    ('servo periods disagree', 'trajectory: {ros__parameters: {servo_period: 5.0e-3}}',
+     "differs from the plant's servo period"),
+    ('unknown law', 'controller: {ros__parameters: {law: lqr}}', 'controller.law: expected one of'),
+    ('gains of a misspelled law', 'controller: {ros__parameters: {gains: {sc_dcc: {lambda_v: [1.0, 1.0, 1.0]}}}}',
+     'controller.gains.sc_dcc.lambda_v: unknown parameter'),
+    ('graph key typo', '/**: {ros__parameters: {graph: {deploymnt: composed}}}', 'graph.deploymnt: unknown parameter'),
+    ('absurd duration', '/**: {ros__parameters: {duration: 1.0e9}}', 'duration: expected a finite'),
+    ('negative K_T1', 'controller: {ros__parameters: {gains: {apd_dc: {K_T1: [-1.0, 1.0, 1.0]}}}}',
+     'controller.gains.apd_dc.K_T1: expected 3 finite numbers ≥ 0 (one per joint), got [-1.0, 1.0, 1.0]'),
+    ('duplicate fault names', 'plant: {ros__parameters: {faults: {names: [a, a], a: {kind: load_step}}}}',
+     'distinct fault names'),
+    ('efficiency above 1',
+     'plant: {ros__parameters: {faults: {names: [a], a: {kind: efficiency, motors: [1], value: 1.5}}}}',
+     'plant.faults.a.value: expected an efficiency α in (0, 1]'),
+    ('fault name not a ROS name', 'plant: {ros__parameters: {faults: {names: [a-b], a-b: {kind: load_step}}}}',
+     'expected a list of strings matching [A-Za-z][A-Za-z0-9_]*'),
+    ('a string rcl would ignore', 'plant: {ros__parameters: {encoder_lsb: "fine"}}',
+     "plant.encoder_lsb: 'fine' would be ignored by node plant"),
+    ('a boolean for a number', 'plant: {ros__parameters: {encoder_lsb: on}}',
+     'plant.encoder_lsb: expected a finite number'),
+]
 CASES = [
-    # configuration files: refused before any node starts, one line naming file, node and key (exit 2)
+    # configuration files that cannot even be read (exit 2); the rest: CONFIG_CASES
     Case('missing file', lambda c: script(c, BASE, str(c.tmp / 'in' / 'nope.yaml')), 2, 'nope.yaml: cannot read'),
-    Case('not YAML', config_case('{unclosed: [1, 2'), 2, 'bad.yaml: not valid YAML'),
-    Case('a list, not a mapping', config_case('[1, 2, 3]'), 2, 'expected a mapping of node names, got list'),
     Case('not UTF-8', lambda c: script(c, BASE, c.file('bad.yaml', b'\xff\xfe plant')), 2, 'not UTF-8 text'),
-    Case('unknown node section', config_case('tracker: {ros__parameters: {a: 1}}'), 2,
-         "unknown node section 'tracker'"),
-    Case('ros__parameters not a mapping', config_case('plant: {ros__parameters: [1, 2]}'), 2,
-         "'ros__parameters' must be a mapping"),
-    Case('key typo', config_case('controller: {ros__parameters: {typo_key: 1}}'), 2,
-         'controller.typo_key: unknown parameter'),
-    Case('gain not a number', config_case('controller: {ros__parameters: {gains: {sc_dc: {lambda_v: "fast"}}}}'), 2,
-         'controller.gains.sc_dc.lambda_v: expected 3 finite numbers > 0'),
-    Case('wrong length', config_case('plant: {ros__parameters: {force_limit: [300.0, 300.0]}}'), 2,
-         'plant.force_limit: expected 3 numbers > 0 [N] (one per joint), got [300.0, 300.0]'),
-    Case('NaN', config_case('plant: {ros__parameters: {body: {m2: .nan}}}'), 2, 'plant.body.m2: expected a finite'),
-    Case('inf', config_case('controller: {ros__parameters: {gains: {sc_dc: {lambda_p: [.inf, 1.0, 1.0]}}}}'), 2,
-         'controller.gains.sc_dc.lambda_p: expected 3 finite numbers > 0'),
-    Case('negative gain', config_case(
-        'controller: {ros__parameters: {gains: {sc_dc: {lambda_v: [150.0, -1.0, 108.5]}}}}'),
-         2, 'got [150.0, -1.0, 108.5]'),
-    Case('zero servo period', config_case('/**: {ros__parameters: {servo_period: 0.0}}'), 2,
-         'servo_period: expected a finite number 1e-06 … 1 [s], got 0.0'),
-    Case('negative servo period', config_case('/**: {ros__parameters: {servo_period: -1.0e-4}}'), 2,
-         'servo_period: expected a finite number 1e-06 … 1 [s], got -0.0001'),
-    Case('servo periods disagree', config_case('trajectory: {ros__parameters: {servo_period: 5.0e-3}}'), 2,
-         "differs from the plant's servo period"),
-    Case('unknown law', config_case('controller: {ros__parameters: {law: lqr}}'), 2, 'controller.law: expected one of'),
-    Case('gains of a misspelled law', config_case(
-        'controller: {ros__parameters: {gains: {sc_dcc: {lambda_v: [1.0, 1.0, 1.0]}}}}'),
-         2, 'controller.gains.sc_dcc.lambda_v: unknown parameter'),
-    Case('graph key typo', config_case('/**: {ros__parameters: {graph: {deploymnt: composed}}}'), 2,
-         'graph.deploymnt: unknown parameter'),
-    Case('absurd duration', config_case('/**: {ros__parameters: {duration: 1.0e9}}'), 2, 'duration: expected a finite'),
-    Case('negative K_T1', config_case('controller: {ros__parameters: {gains: {apd_dc: {K_T1: [-1.0, 1.0, 1.0]}}}}'), 2,
-         'K_T1'),
-    Case('duplicate fault names', config_case(
-        'plant: {ros__parameters: {faults: {names: [a, a], a: {kind: load_step}}}}'),
-         2, 'distinct fault names'),
-    Case('efficiency above 1', config_case(
-        'plant: {ros__parameters: {faults: {names: [a], a: {kind: efficiency, motors: [1], value: 1.5}}}}'), 2,
-         'plant.faults.a.value: expected an efficiency α in (0, 1]'),
-    Case('fault name not a ROS name', config_case(
-        'plant: {ros__parameters: {faults: {names: [a-b], a-b: {kind: load_step}}}}'),
-         2, 'expected a list of strings matching [A-Za-z][A-Za-z0-9_]*'),
-    Case('a string rcl would ignore', config_case('plant: {ros__parameters: {encoder_lsb: "fine"}}'), 2,
-         "plant.encoder_lsb: 'fine' would be ignored by node plant"),
-    Case('a boolean for a number', config_case('plant: {ros__parameters: {encoder_lsb: on}}'), 2,
-         'plant.encoder_lsb: expected a finite number'),
     # the command line and the output paths (exit 2, one line naming the path or option, nothing written)
     Case('existing bag', lambda c: script(c, BASE, c.short(), bag=str(c.shared.bag)), 2, 'run.mcap exists'),
     Case('existing logs', existing('x.logs'), 2, 'x.logs exists'),
@@ -505,7 +500,7 @@ CASES = [
     Case('controller paused past its queue', paused_controller, 3, 'lost to a full queue (depth 1000', bag_closed),
     Case('disk full during the run', full_disk, 5, 'the recorder stopped writing', bag_readable_to_last_chunk,
          needs_mount=True),
-]
+] + [Case(name, config_case(overlay), 2, message) for name, overlay, message in CONFIG_CASES]
 
 
 def snapshot(root: Path) -> dict:
