@@ -516,11 +516,17 @@ def alive(pid: int) -> bool:
 
 
 def group_alive(pgid: int) -> bool:
-    try:
-        os.killpg(pgid, 0)
-    except ProcessLookupError:
-        return False
-    return True
+    """Whether a live (not zombie) process belongs to process group ``pgid`` (orphans whose new parent has not
+    reaped them yet are zombies: gone)."""
+    for d in Path('/proc').iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / 'stat').read_text().rsplit(') ', 1)[-1].split()
+            except OSError:
+                continue
+            if int(fields[2]) == pgid and fields[0] != 'Z':
+                return True
+    return False
 
 
 def locked_files() -> set[str]:
