@@ -4,7 +4,7 @@
   <name>parasync_control</name>
   <version>0.1.0</version>
   <description>ParaSync controller node: SC-DC, APD-DC and the other synchronization laws over the plant encoder readings.</description>
-  <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
+  <maintainer email="parasync@users.noreply.github.com">ParaSync developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>

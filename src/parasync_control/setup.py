@@ -1,4 +1,13 @@
+import atexit
+import shutil
+import tempfile
+
 from setuptools import find_packages, setup
+
+# Build products go to a scratch directory removed on exit, never into the source tree (a pip install of the
+# package leaves no build/ or .egg-info behind); colcon's own --build-base and --egg-base take precedence.
+scratch = tempfile.mkdtemp(prefix='parasync-build-')
+atexit.register(shutil.rmtree, scratch, True)
 
 package_name = 'parasync_control'
 
@@ -11,9 +20,10 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=['setuptools'],
+    options={'build': {'build_base': scratch}, 'egg_info': {'egg_base': scratch}},
     zip_safe=True,
-    maintainer='ParaSync engineers',
-    maintainer_email='parasync@example.com',
+    maintainer='ParaSync developers',
+    maintainer_email='parasync@users.noreply.github.com',
     description='ParaSync controller node: SC-DC, APD-DC and the other synchronization laws over the plant encoder readings.',
     license='Apache-2.0',
     entry_points={'console_scripts': ['controller_node = parasync_control.controller_node:main']},

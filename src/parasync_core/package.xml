@@ -5,7 +5,7 @@
   <version>0.1.0</version>
   <description>ROS-free numerical core of ParaSync: TAPMP kinematics and dynamics, plant model, synchronization
     controllers (SC-DC, APD-DC, PD, SPD, TDE), references, metrics and the in-process runner.</description>
-  <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
+  <maintainer email="parasync@users.noreply.github.com">ParaSync developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>python3-numpy</exec_depend>

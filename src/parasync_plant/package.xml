@@ -4,7 +4,7 @@
   <name>parasync_plant</name>
   <version>0.1.0</version>
   <description>ParaSync plant node: the stand-in for the PMAC cabinet and the TAPMP (encoders on /joint_states, /clock).</description>
-  <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
+  <maintainer email="parasync@users.noreply.github.com">ParaSync developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>

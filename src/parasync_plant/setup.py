@@ -1,8 +1,23 @@
-from glob import glob
+import atexit
+import os
+import shutil
+import tempfile
 
 from setuptools import find_packages, setup
 
+# Build products go to a scratch directory removed on exit, never into the source tree (a pip install of the
+# package leaves no build/ or .egg-info behind); colcon's own --build-base and --egg-base take precedence.
+scratch = tempfile.mkdtemp(prefix='parasync-build-')
+atexit.register(shutil.rmtree, scratch, True)
+
 package_name = 'parasync_plant'
+
+
+def shipped(*roots: str) -> list[tuple[str, list[str]]]:
+    """Every file under ``roots`` (the configurations, the launch files) for share/<package>/, tree kept."""
+    return [(os.path.join('share', package_name, d), sorted(os.path.join(d, f) for f in files))
+            for root in roots for d, _, files in sorted(os.walk(root)) if files]
+
 
 setup(
     name=package_name,
@@ -11,15 +26,16 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        *[('share/' + package_name + '/' + d.rstrip('/'), glob(d + '*.yaml') + glob(d + '*.xml'))
-          for d in ['config/'] + sorted(glob('config/*/'))],
+        *shipped('config', 'launch'),
     ],
     install_requires=['setuptools'],
+    options={'build': {'build_base': scratch}, 'egg_info': {'egg_base': scratch}},
     zip_safe=True,
-    maintainer='ParaSync engineers',
-    maintainer_email='parasync@example.com',
-    description='ParaSync plant node: the stand-in for the cabinet and the robot it drives (encoders on /joint_states, /clock).',
+    maintainer='ParaSync developers',
+    maintainer_email='parasync@users.noreply.github.com',
+    description=('ParaSync plant node: the stand-in for the cabinet and the robot it drives (encoders on '
+                 '/joint_states, /clock); the configurations and launch files.'),
     license='Apache-2.0',
     entry_points={'console_scripts': ['plant_node = parasync_plant.plant_node:main',
-                                    'cabinet_node = parasync_plant.cabinet_node:main']},
+                                      'cabinet_node = parasync_plant.cabinet_node:main']},
 )

@@ -6,7 +6,7 @@
   <description>ParaSync recorder: an rclpy node that records the graph's topics (serialized, unchanged) to a
     rosbag2-compatible MCAP file, plus ROS-free bag writing, reading and schema helpers. Needs the Python
     package mcap (pip: mcap; no rosdep key, see setup.py).</description>
-  <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
+  <maintainer email="parasync@users.noreply.github.com">ParaSync developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>

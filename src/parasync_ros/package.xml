@@ -4,7 +4,7 @@
   <name>parasync_ros</name>
   <version>0.1.0</version>
   <description>rclpy glue shared by the ParaSync nodes: parameters from ROS 2 parameter files, QoS, stamps, events, start-up handshake.</description>
-  <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
+  <maintainer email="parasync@users.noreply.github.com">ParaSync developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>

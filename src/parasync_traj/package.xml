@@ -4,7 +4,7 @@
   <name>parasync_traj</name>
   <version>0.1.0</version>
   <description>ParaSync trajectory node: streams the circle + sine references ahead of time in JointTrajectory chunks.</description>
-  <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
+  <maintainer email="parasync@users.noreply.github.com">ParaSync developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>

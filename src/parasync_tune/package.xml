@@ -7,7 +7,7 @@
     distributed cluster (a LocalCluster or any scheduler), Parquet result tables, automatic gain tuning with Optuna
     over perturbed plants. ROS-free; needs the Python packages distributed, optuna and pyarrow (pip; no rosdep
     keys, see setup.py).</description>
-  <maintainer email="parasync@example.com">ParaSync engineers</maintainer>
+  <maintainer email="parasync@users.noreply.github.com">ParaSync developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>python3-yaml</exec_depend>

@@ -1,4 +1,13 @@
+import atexit
+import shutil
+import tempfile
+
 from setuptools import find_packages, setup
+
+# Build products go to a scratch directory removed on exit, never into the source tree (a pip install of the
+# package leaves no build/ or .egg-info behind); colcon's own --build-base and --egg-base take precedence.
+scratch = tempfile.mkdtemp(prefix='parasync-build-')
+atexit.register(shutil.rmtree, scratch, True)
 
 package_name = 'parasync_tune'
 
@@ -13,9 +22,10 @@ setup(
     # distributed, optuna and pyarrow have no rosdep keys: they come from pip (requirements.txt).
     install_requires=['setuptools', 'numpy', 'pyyaml', 'distributed', 'optuna', 'pyarrow', 'matplotlib',
                       'scipy'],
+    options={'build': {'build_base': scratch}, 'egg_info': {'egg_base': scratch}},
     zip_safe=True,
-    maintainer='ParaSync engineers',
-    maintainer_email='parasync@example.com',
+    maintainer='ParaSync developers',
+    maintainer_email='parasync@users.noreply.github.com',
     description='ParaSync sweeps and robust gain tuning on Dask distributed (ROS-free)',
     license='Apache-2.0',
     entry_points={
