@@ -13,7 +13,7 @@ exactly rounded or exact in IEEE-754, and neither CPython nor numba without fast
 fdlibm's bit manipulations are replaced by their exact float equivalents (a high-word threshold by the first
 double above or below it, clearing the low word by truncating the significand to 21 bits). The errors are
 fdlibm's: below one unit in the last place, up to 2 for ``tanh`` on [0.1, 0.26] and for ``atan2``
-(``tests/test_elementary.py`` measures them against 120-bit values).
+(``test/test_elementary.py`` measures them against 120-bit values).
 
 Where ``math`` would raise, these return NaN (the kernels' rule): ±inf or NaN to ``sin``/``cos``, |x| > 1 to
 ``asin``. ``sin``/``cos`` reduce the argument by fdlibm's three-part π/2 (exact to 151 bits), valid for
