@@ -111,13 +111,14 @@ def test_each_package_imports_only_the_packages_below_it(pkg):
 
 
 def test_no_platform_name_outside_its_folder_and_the_registry():
-    """A robot is one folder: its name appears nowhere else in src/ (code, docs and all), but in the registry and
-    the packages' tests (``<pkg>/test``, which run the robots as tests/ does)."""
+    """A robot is one folder: its name appears nowhere else in src/ (code, docs and all), but in the registry,
+    the packages' tests (``<pkg>/test``, which run the robots as tests/ does) and the launch files (``<pkg>/launch``,
+    which start them, as the configurations do)."""
     from parasync_core import platforms
     registry = SRC / 'parasync_core' / 'parasync_core' / 'platforms' / '__init__.py'
     offenders = []
     for path in sorted(SRC.rglob('*.py')):
-        if {'build', 'test'} & set(path.relative_to(SRC).parts[:2]) or path == registry:
+        if {'build', 'test', 'launch'} & set(path.relative_to(SRC).parts[:2]) or path == registry:
             continue
         for name in platforms.BUILTIN:
             folder = SRC / 'parasync_core' / 'parasync_core' / 'platforms' / name

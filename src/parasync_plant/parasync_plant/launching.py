@@ -1,0 +1,93 @@
+"""The launch files' one implementation (``launch/*.launch.py``, for ``ros2 launch`` on a ROS 2 install): the
+processes of a run per ``graph.deployment``, in the order ``scripts/run_experiment.sh`` starts them, each with
+every parameter file, as the script does (tests/test_launch.py holds the two together).
+
+The recorder starts first and the plant last: the plant waits for every peer's ``ready`` before tick 0. The
+processes marked ``recorder`` also get the run's recorder file (``recorder: {ros__parameters: {output: BAG}}``),
+written beside the bag as ``<name>.recorder.yaml``. launch and launch_ros are imported only by
+:func:`experiment`, so the rest runs (and is tested) without them.
+"""
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import NamedTuple
+
+from parasync_core.params.reader import load_param_files
+from parasync_record.outputs import new_file
+from parasync_ros.graph import GraphOptions
+
+PACKAGE = 'parasync_plant'
+
+
+class Process(NamedTuple):
+    package: str
+    executable: str
+    recorder: bool = False      # the recorder runs in this process: it gets the recorder file
+
+
+NODES: dict[str, tuple[Process, ...]] = {
+    'composed': (Process('parasync_traj', 'trajectory_node'),
+                 Process('parasync_plant', 'cabinet_node', recorder=True)),
+    'separate': (Process('parasync_record', 'recorder_node', recorder=True),
+                 Process('parasync_traj', 'trajectory_node'),
+                 Process('parasync_control', 'controller_node'),
+                 Process('parasync_plant', 'plant_node')),
+}
+
+
+def run_files(config_dir: str | Path, template: str, values: dict[str, str], extra: str) -> list[str]:
+    """The run's parameter files: ``template`` (names relative to ``config_dir``, ``{arg}`` the launch arguments)
+    followed by the ``extra`` overlays (space-separated; relative names are the package's too)."""
+    return [os.path.join(config_dir, f) for f in (template.format(**values).split() + extra.split())]
+
+
+def deployment_of(configs: list[str]) -> str:
+    """``graph.deployment`` of the run the parameter files describe (the plant's value, as the run script reads it)."""
+    return GraphOptions.read(load_param_files(configs)['plant']).deployment
+
+
+def recorder_file(bag: str | os.PathLike) -> Path:
+    """Write the recorder's parameter file for ``bag`` beside it and return its path; neither may exist yet (a run
+    never overwrites: :class:`parasync_record.outputs.OutputError` names the path)."""
+    bag_path = new_file(bag, '--bag')
+    path = new_file(bag_path.with_suffix('.recorder.yaml'), 'recorder file')
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(f'recorder:\n  ros__parameters:\n    output: {bag_path}\n', encoding='utf-8')
+    return path
+
+
+def experiment(template: str, arguments: dict[str, tuple[str, str]]):
+    """A LaunchDescription of one run: ``arguments`` (name → (default, description)) fill ``template``; ``config``
+    adds overlays and ``bag`` names the MCAP file (default bags/<date-time>/run.mcap below the working directory).
+    DDS stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) with the package's Fast DDS profile; the
+    domain is the caller's ROS_DOMAIN_ID."""
+    from ament_index_python.packages import get_package_share_directory
+    from launch import LaunchDescription
+    from launch.actions import DeclareLaunchArgument, OpaqueFunction, SetEnvironmentVariable
+    from launch.substitutions import LaunchConfiguration
+    from launch_ros.actions import Node
+
+    config_dir = os.path.join(get_package_share_directory(PACKAGE), 'config')
+
+    def processes(context):
+        arg = {name: LaunchConfiguration(name).perform(context) for name in (*arguments, 'config', 'bag')}
+        configs = run_files(config_dir, template, arg, arg['config'])
+        bag = arg['bag'] or os.path.join(os.getcwd(), 'bags', time.strftime('%Y%m%d-%H%M%S'), 'run.mcap')
+        recorder = str(recorder_file(bag))
+        return [Node(package=p.package, executable=p.executable, output='screen',
+                     parameters=[*configs, *([recorder] if p.recorder else [])])
+                for p in NODES[deployment_of(configs)]]
+
+    return LaunchDescription([
+        *(DeclareLaunchArgument(name, default_value=default, description=text)
+          for name, (default, text) in arguments.items()),
+        DeclareLaunchArgument('config', default_value='', description='overlays, space-separated (relative: the '
+                              "package's config/), after the others"),
+        DeclareLaunchArgument('bag', default_value='', description='the MCAP file to record (never overwritten)'),
+        SetEnvironmentVariable('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST'),
+        SetEnvironmentVariable('FASTRTPS_DEFAULT_PROFILES_FILE', os.environ.get(
+            'FASTRTPS_DEFAULT_PROFILES_FILE', os.path.join(config_dir, 'fastdds.xml'))),
+        OpaqueFunction(function=processes),
+    ])
