@@ -12,6 +12,7 @@
 set -euo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
+. "$root/scripts/jobs.sh"   # progress_start / progress_run / progress_done
 usage() { echo "usage: $0 [--trials N] [--constraint KEY=VALUE] [--scheduler ADDRESS] TUNING.yaml LAW [LAW ...]" >&2
           exit 2; }
 tune_args=()
@@ -40,8 +41,9 @@ graph() {   # one graph run; a cabinet stop (exit 4) is a result, kept in the re
   [ $status -eq 0 ] || [ $status -eq 4 ] || { echo "[fair] graph run $bag failed (exit $status)" >&2; exit $status; }
   bags+=("$bag")
 }
+progress_start ${#laws[@]}                          # one step per law: its tuning and its graph runs
 for law in "${laws[@]}"; do
-  echo "=== tune $law ==="
+  progress_run; echo "=== tune $law$progress_label ==="
   status=0
   "$root/.venv/bin/parasync-tune" "$tuning" --law "$law" -o "$run/tune_$law" "${tune_args[@]}" || status=$?
   [ $status -eq 0 ] || [ $status -eq 3 ] || { echo "[fair] tuning $law failed (exit $status)" >&2; exit $status; }
@@ -51,6 +53,7 @@ for law in "${laws[@]}"; do
   if [ -f "$run/tune_$law/tuned.yaml" ]; then           # exit 3: no candidate met the constraints
     graph "$run/${law}_tuned.mcap" "${files[@]}" "$run/tune_$law/tuned.yaml"
   fi
+  progress_done
 done
 "$root/.venv/bin/parasync-analyze" "${bags[@]}" -o "$run/report"
 "$py" -m parasync_tune.fair report "$run" "${laws[@]}"

@@ -4,6 +4,9 @@
 #   job NAME LOG CMD ...               start CMD (its output to LOG when several run at once)
 #   jobs_wait                          wait for all; non-zero when any failed (each failure is named;
 #                                      a run ending with status 4, cabinet stopped, is a result, not a failure)
+#   progress_start N                   N runs follow: each start says "run i of N", each end how many are done,
+#                                      the elapsed time and the estimated finish (job does both itself;
+#   progress_run / progress_done       a script running its steps without job calls these around each)
 #
 # Lock-step runs give the same numbers bit for bit however many run at once (nothing in the loop reads a clock);
 # only their wall time changes. With more than one at a time nothing is pinned (the job scripts add an overlay
@@ -12,6 +15,35 @@
 jobs_default() { "$root/.venv/bin/python" -c 'import os; print(len(os.sched_getaffinity(0)))'; }
 declare -A _job_names=()
 _jobs_failed=() _jobs_stopped=()
+_progress_total=0 _progress_started=0 _progress_done=0 _progress_t0=$SECONDS
+
+_duration() { # _duration S: "1 h 2 min", "3 min 4 s" or "5 s"
+  local s=$1
+  if [ "$s" -ge 3600 ]; then echo "$((s / 3600)) h $((s % 3600 / 60)) min"
+  elif [ "$s" -ge 60 ]; then echo "$((s / 60)) min $((s % 60)) s"
+  else echo "$s s"; fi
+}
+
+progress_start() { _progress_total=$1 _progress_started=0 _progress_done=0 _progress_t0=$SECONDS; }
+
+progress_run() { # a run starts: progress_label becomes " (run i of N)" (empty when no total was given)
+  _progress_started=$((_progress_started + 1)) progress_label=""
+  [ "$_progress_total" -gt 0 ] && progress_label=" (run $_progress_started of $_progress_total)"
+  return 0
+}
+
+progress_done() { # one run ended: how many are done, elapsed, and the finish estimated from the mean so far
+  [ "$_progress_total" -gt 0 ] || return 0
+  _progress_done=$((_progress_done + 1))
+  local elapsed=$((SECONDS - _progress_t0)) left=$((_progress_total - _progress_done)) eta now
+  eta=$((elapsed * left / _progress_done)) && printf -v now '%(%s)T' -1
+  printf '[progress] %d of %d done, %s elapsed' "$_progress_done" "$_progress_total" "$(_duration $elapsed)"
+  if [ $left -gt 0 ]; then
+    printf ', estimated finish %(%H:%M:%S)T (in %s)\n' "$((now + eta))" "$(_duration $eta)"
+  else
+    printf '\n'
+  fi
+}
 
 _job_end() { # _job_end NAME STATUS: record how a run ended (4: complete, the cabinet stopped the amplifiers)
   case $2 in
@@ -19,12 +51,16 @@ _job_end() { # _job_end NAME STATUS: record how a run ended (4: complete, the ca
     4) _jobs_stopped+=("$1"); echo "=== $1 done: the cabinet disabled the amplifiers (see its report) ===" ;;
     *) _jobs_failed+=("$1 (status $2)"); echo "=== $1 FAILED (status $2) ===" >&2 ;;
   esac
-  return 0
+  progress_done
 }
 
 _job_reap() { # wait for one job, record its end
-  local pid rc=0
+  local pid="" rc=0
   wait -n -p pid || rc=$?
+  if [ -z "${pid:-}" ]; then   # wait -n named none (bash had collected the job already): take the first one gone
+    for pid in "${!_job_names[@]}"; do kill -0 "$pid" 2>/dev/null || break; done
+    rc=0; wait "$pid" || rc=$?
+  fi
   local name=${_job_names[$pid]}
   unset "_job_names[$pid]"
   _job_end "$name" $rc
@@ -33,13 +69,13 @@ _job_reap() { # wait for one job, record its end
 job() { # job NAME LOG CMD...
   local name=$1 log=$2 rc=0; shift 2
   if [ "$jobs" -le 1 ]; then    # in the foreground: Ctrl-C reaches it as in a terminal
-    echo "=== $name ==="
+    progress_run; echo "=== $name$progress_label ==="
     "$@" || rc=$?
     _job_end "$name" $rc
     return 0
   fi
   while [ ${#_job_names[@]} -ge "$jobs" ]; do _job_reap; done
-  echo "=== $name started ==="
+  progress_run; echo "=== $name started$progress_label ==="
   set -m                        # its own process group, SIGINT not ignored: the trap below forwards Ctrl-C
   "$@" >"$log" 2>&1 &
   set +m

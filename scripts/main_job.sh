@@ -23,6 +23,7 @@ sep() { local IFS='|'; echo "$*"; }
 "$root/.venv/bin/python" -m parasync_record.check_runs \
   "$(sep apd_dc "$root/config/tapmp_sim.yaml" "$root/config/laws/apd_dc.yaml" "${extra[@]}")" \
   "$(sep sc_dc "$root/config/tapmp_sim.yaml" "$root/config/laws/sc_dc.yaml" "${extra[@]}")"
+progress_start 2
 for law in apd_dc sc_dc; do
   job "$law" "$run/$law.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/$law.mcap" \
     "$root/config/tapmp_sim.yaml" "$root/config/laws/$law.yaml" "${extra[@]}"

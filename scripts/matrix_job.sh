@@ -41,6 +41,7 @@ for case in case1 case2 case3; do
   done
 done
 "$root/.venv/bin/python" -m parasync_record.check_runs "${cells[@]}"
+progress_start ${#cells[@]}
 for c in "${cells[@]}"; do
   IFS='|' read -r -a f <<< "$c"
   if [ $inprocess -eq 1 ]; then

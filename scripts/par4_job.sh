@@ -30,6 +30,7 @@ for case in case1 case2 case3; do
   done
 done
 "$root/.venv/bin/python" -m parasync_record.check_runs "${runs[@]}"
+progress_start ${#runs[@]}
 for r in "${runs[@]}"; do
   IFS='|' read -r -a f <<< "$r"
   job "${f[0]}" "$run/${f[0]}.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/${f[0]}.mcap" "${f[@]:1}"
