@@ -46,3 +46,23 @@ def stage(monkeypatch):
 def venv_bin(name: str) -> str:
     """An executable installed next to the running interpreter (the project venv's console scripts)."""
     return str(Path(sys.executable).parent / name)
+
+
+# The suite in two parts (README "Tests"). ``graph``: the modules whose tests start processes (node graphs over DDS,
+# the run and job scripts, colcon and pip builds, Dask workers, nodes that check parameters). ``slow``: long
+# in-process comparisons (every law × platform × option in both engines). Everything else, with the packages' own
+# tests (src/<pkg>/test), is the fast unit subset: ``scripts/test.sh -m "not graph and not slow"``.
+MARKED = {
+    'graph': frozenset({'test_cabinet_graph', 'test_colcon', 'test_exit_status', 'test_graph', 'test_isolation',
+                        'test_outputs', 'test_par4_graph', 'test_parameter_schema', 'test_platform_registry',
+                        'test_portability', 'test_realtime', 'test_recorder_node', 'test_runtime_params',
+                        'test_sweep', 'test_tune', 'test_validation'}),
+    'slow': frozenset({'test_engines'}),
+}
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    for item in items:
+        for marker, modules in MARKED.items():
+            if item.path.stem in modules:
+                item.add_marker(marker)
