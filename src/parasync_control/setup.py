@@ -24,7 +24,8 @@ setup(
     zip_safe=True,
     maintainer='ParaSync developers',
     maintainer_email='parasync@users.noreply.github.com',
-    description='ParaSync controller node: SC-DC, APD-DC and the other synchronization laws over the plant encoder readings.',
+    description=('ParaSync controller node: SC-DC, APD-DC and the other synchronization laws over the plant '
+                 'encoder readings.'),
     license='Apache-2.0',
     entry_points={'console_scripts': ['controller_node = parasync_control.controller_node:main']},
 )

@@ -24,7 +24,8 @@ setup(
     zip_safe=True,
     maintainer='ParaSync developers',
     maintainer_email='parasync@users.noreply.github.com',
-    description='rclpy glue shared by the ParaSync nodes: parameters from ROS 2 parameter files, QoS, stamps, events, start-up handshake.',
+    description=('rclpy glue shared by the ParaSync nodes: parameters from ROS 2 parameter files, QoS, stamps, '
+                 'events, start-up handshake.'),
     license='Apache-2.0',
     entry_points={'console_scripts': []},
 )

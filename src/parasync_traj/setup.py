@@ -24,7 +24,8 @@ setup(
     zip_safe=True,
     maintainer='ParaSync developers',
     maintainer_email='parasync@users.noreply.github.com',
-    description='ParaSync trajectory node: streams the circle + sine references ahead of time in JointTrajectory chunks.',
+    description=('ParaSync trajectory node: streams the circle + sine references ahead of time in '
+                 'JointTrajectory chunks.'),
     license='Apache-2.0',
     entry_points={'console_scripts': ['trajectory_node = parasync_traj.trajectory_node:main']},
 )

@@ -8,8 +8,8 @@ simulated), the compiled engine's µs per tick (``runner.run(engine='numba')``, 
 best of ``--repeat``, first call timed apart as compile/cache load) with the speed-up ratio and the real-time
 factor, whether the two paths agree bit for bit on the ticks both ran, and the aggregate simulated seconds per
 wall second of a batch of ``--batch`` configurations (a ±20 % sweep of the first gain,
-``parasync_core.sim.batch``) with its ratio to the single fast run. A benchmark, not a test: nothing here asserts a speed. The machine's load average
-is printed too: on a shared machine every figure depends on it.
+``parasync_core.sim.batch``) with its ratio to the single fast run. A benchmark, not a test: nothing here
+asserts a speed. The machine's load average is printed too: on a shared machine every figure depends on it.
 """
 from __future__ import annotations
 
@@ -86,7 +86,8 @@ def measure_batch(paths: list[str], law: str, seconds: float, size: int = 16,
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='parasync-bench', description=__doc__.split('\n')[0])
-    ap.add_argument('configs', nargs='*', help='parameter files (default: config/<default platform>_sim.yaml in the current directory)')
+    ap.add_argument('configs', nargs='*',
+                    help='parameter files (default: config/<default platform>_sim.yaml in the current directory)')
     ap.add_argument('--seconds', type=float, default=0.5, help='simulated seconds of the reference run per law')
     ap.add_argument('--fast-seconds', type=float, default=2.5, help='simulated seconds of each fast run')
     ap.add_argument('--repeat', type=int, default=3, help='fast and batch timings: best of this many')

@@ -34,7 +34,7 @@ def _high_word(h: int) -> float:
 
 
 def _after_high_word(h: int) -> float:
-    """The smallest double whose high word exceeds ``h``: ``hx > h`` ⇔ ``|x| >= _after_high_word(h)``."""
+    """The smallest double whose high word exceeds ``h``: ``hx > h`` ⇔ ``|x|`` ≥ this double."""
     return _high_word(h + 1)
 
 

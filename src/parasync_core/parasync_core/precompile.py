@@ -4,8 +4,9 @@ handshake (``scripts/setup_venv.sh`` calls it for the scripts' experiments)::
     python -m parasync_core.precompile CONFIG.yaml:LAW[,LAW…] […]      e.g. config/<platform>_sim.yaml:pd,sc_dc
 
 For each configuration (with ``config/laws/<LAW>.yaml`` beside it) the plant node's and the controller node's
-kernels are built with the numba engine and run once (the analysis' task-error kernel too); numba caches the machine code next to the installed modules, and later
-processes load it in well under a second. Jobs run in parallel processes, one per usable CPU.
+kernels are built with the numba engine and run once (the analysis' task-error kernel too); numba caches the
+machine code next to the installed modules, and later processes load it in well under a second. Jobs run in
+parallel processes, one per usable CPU.
 """
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+
 
 def compile_job(base: str, laws: list[str]) -> tuple[str, float]:
     """Build what the plant node (rig, final reading, e-stop and re-enable) and the controller node (each law)

@@ -483,7 +483,8 @@ FIGURES = {'tracking': 'tracking_error.png', 'synchronization': 'synchronization
 def write_report(runs: Iterable[Run | Mapping], out_dir: str | Path, figures: bool = True) -> dict[str, Any]:
     """The generic layout: report.md, summary.json, summary.csv and (runs with series) tracking_error.png,
     synchronization_error.png, task_error.png in ``out_dir``. The first run is the baseline of the reduction rows;
-    runs of several scenarios have theirs in their labels. Returns {'report', 'json', 'csv', 'figures', 'markdown_tables', 'baseline'}."""
+    runs of several scenarios have theirs in their labels. Returns {'report', 'json', 'csv', 'figures',
+    'markdown_tables', 'baseline'}."""
     runs = list(runs)
     scenarios = {(r.summary if isinstance(r, Run) else r).get('scenario') or '' for r in runs}
     rs = make_runs(runs, qualify=(lambda s: f" ({s.get('scenario') or '—'})") if len(scenarios) > 1 else None)

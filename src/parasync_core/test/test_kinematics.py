@@ -97,7 +97,10 @@ def test_jacobian_dot_matches_time_derivative_of_j(i):
 
 def test_joint_reference_derivatives_match_differences_of_ik_along_a_path():
     t, h = np.linspace(0, 2, 50), 1e-5
-    path = lambda t: np.stack([0.01 * np.sin(3 * t), 0.02 * np.cos(2 * t) - 0.01, 0.1 * np.sin(5 * t)], -1)
+
+    def path(t):
+        return np.stack([0.01 * np.sin(3 * t), 0.02 * np.cos(2 * t) - 0.01, 0.1 * np.sin(5 * t)], -1)
+
     x = path(t)
     xd = (path(t + h) - path(t - h)) / (2 * h)
     xdd = (path(t + h) - 2 * x + path(t - h)) / h ** 2
@@ -105,7 +108,10 @@ def test_joint_reference_derivatives_match_differences_of_ik_along_a_path():
     ws = np.zeros(PLATFORM.workspace)
     for k in range(len(t)):
         kin.joint_motion(x[k], xd[k], xdd[k], kin.Geometry(L1), q[k], qd[k], qdd[k], ws)
-    q_of = lambda t: ik(path(t))
+
+    def q_of(t):
+        return ik(path(t))
+
     np.testing.assert_array_equal(q, q_of(t))
     np.testing.assert_allclose(qd, (q_of(t + h) - q_of(t - h)) / (2 * h), atol=1e-8)
     np.testing.assert_allclose(qdd, (q_of(t + h) - 2 * q + q_of(t - h)) / h ** 2, atol=1e-4)

@@ -1,6 +1,6 @@
 """A Par4 case study (001 Section 4.2), one law, as ``scripts/par4_job.sh`` runs each of its nine.
 
-    ros2 launch parasync_plant par4.launch.py case:=case3 law:=spd_tde [config:=...] [bag:=...]
+Usage: ``ros2 launch parasync_plant par4.launch.py case:=case3 law:=spd_tde [config:=...] [bag:=...]``
 """
 from parasync_plant.launching import experiment
 

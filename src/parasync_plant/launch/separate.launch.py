@@ -1,7 +1,8 @@
 """One run in the separate deployment (one process per node: recorder, trajectory, controller, plant), as
 ``scripts/run_experiment.sh`` starts it for ``graph.deployment: separate`` (config/separate.yaml).
 
-    ros2 launch parasync_plant separate.launch.py base:=par4_sim.yaml law:=pd [config:='par4/case2.yaml'] [bag:=...]
+Usage: ``ros2 launch parasync_plant separate.launch.py base:=par4_sim.yaml law:=pd [config:=par4/case2.yaml]
+[bag:=...]``
 """
 from parasync_plant.launching import experiment
 

@@ -79,8 +79,8 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
     ``law`` goes into the controller_info event (``ts.meta['law']`` is not trusted to be set), ``sources`` into
     run_info (default: ``ts.meta['sources']``), ``chunk_size`` is the number of trajectory points per
     /reference/* message, ``platform`` defaults to ``ts.meta['platform']`` (else the default platform); run_info
-    also carries the meta's ``rig``, ``scenario`` and ``effort_limit`` when present. Returns the path. See the module docstring for the
-    final tick.
+    also carries the meta's ``rig``, ``scenario`` and ``effort_limit`` when present. Returns the path. See the
+    module docstring for the final tick.
     """
     if chunk_size < 1:
         raise ValueError(f'chunk_size must be ≥ 1, got {chunk_size}')

@@ -1,8 +1,8 @@
 """Output paths of a run, checked before any work starts: a run never overwrites or deletes what it did not create.
 
 :func:`new_file` is called for every file a command will write (bag, ``--save``), :func:`report_dir` for a report
-directory (``-o``), before it simulates, analyses or starts a node; neither writes anything. The bag writer opens with ``O_EXCL`` as well, so two runs racing for one path
-cannot both write it.
+directory (``-o``), before it simulates, analyses or starts a node; neither writes anything. The bag writer opens
+with ``O_EXCL`` as well, so two runs racing for one path cannot both write it.
 """
 from __future__ import annotations
 

@@ -8,9 +8,9 @@ the run as a bag with the node graph's topics, so that ``parasync-analyze`` eval
 the same way. ``--check`` validates every node's section, the recorder's and the ``graph.*`` keys included: what
 it accepts, the nodes accept; it also prints the spectral radius of the run's linearized sampled loop
 (:mod:`parasync_core.loop`: the configured delays, L = Ts of a time-delay law, the zero-order hold — what eq. 25
-of 001 cannot see), and the verdict, without refusing anything. ``--save`` and ``--bag`` must name new files: they are checked before the
-simulation starts (exit 2 naming the path), and nothing is ever overwritten. Exit status 4: the run completed but
-the cabinet disabled the amplifiers (its first stop is printed).
+of 001 cannot see), and the verdict, without refusing anything. ``--save`` and ``--bag`` must name new files:
+they are checked before the simulation starts (exit 2 naming the path), and nothing is ever overwritten. Exit
+status 4: the run completed but the cabinet disabled the amplifiers (its first stop is printed).
 """
 from __future__ import annotations
 

@@ -80,7 +80,7 @@ class Loop:
         subs = [sub for node in nodes for sub in node.subs.values()]
         self.waitset = WaitSet.of(subs, nodes[0].context) if wait == 'waitset' else None
         takers = [(sub.topic_name in topics.STREAMS, (sub.handle, getattr(sub.handle, 'take_message', None),
-                                                       sub.msg_type, sub.raw, sub.callback)) for sub in subs]
+                                                      sub.msg_type, sub.raw, sub.callback)) for sub in subs]
         self.hot = [t for hot, t in takers if hot]      # the per-tick streams: every pass
         self.cold = [t for hot, t in takers if not hot]  # events, references: when no stream had data, or 20×/s
         if any(t[1] is None for _, t in takers):  # pragma: no cover - other rclpy versions
@@ -201,8 +201,9 @@ class GraphNode(Node):
 
     def configure(self, build: Callable, tunable: Callable | None = None, argv: list[str] | None = None) -> tuple:
         """This node's parameters through the core's builder ``build`` (``plant_from`` …, the very validation
-        ``parasync-sim --check`` runs, which checks the whole run's parameter files first), re-declared with the descriptors of their declarations — read only unless
-        ``tunable(setup, declaration, key)``; returns (setup, flat parameters, graph options)."""
+        ``parasync-sim --check`` runs, which checks the whole run's parameter files first), re-declared with the
+        descriptors of their declarations — read only unless ``tunable(setup, declaration, key)``; returns (setup,
+        flat parameters, graph options)."""
         argv = sys.argv if argv is None else argv
         if params.params_files(argv):
             load_run(params.params_files(argv))   # the run's files as parasync-sim --check sees them: a bad file,
@@ -312,7 +313,7 @@ def _interrupted(_signum: int, _frame) -> None:
 
 def main(node_name: str, build: Callable[[], Node | tuple[Node, ...]], run: Callable[..., int | None],
          signals: bool = True) -> None:
-    """Jazzy-style main (ros2/demos talker.py): init, run, clean shutdown; config errors exit 2. ``build`` makes
+    """The Jazzy-style main of ros2/demos talker.py: init, run, clean shutdown; config errors exit 2. ``build`` makes
     the process's node (or nodes: the composed cabinet), ``run`` gets what it made and returns the exit status
     (None: 0). ``signals=False``: rclpy installs no SIGINT/SIGTERM handler, the node handles them itself (the
     recorder closes its bag and exits 0)."""

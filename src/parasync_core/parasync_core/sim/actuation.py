@@ -5,7 +5,8 @@
 
 Units per platform: linear motors commanded in force take k = κ [N per command unit] and r = 1 (effort and
 friction in N at the motor); geared servos on analog amplifiers in torque mode take volts, k = k_V [N·m/V] at the
-motor and r the gear ratio (effort and friction in N·m at the joint). The parameters come from :class:`parasync_core.sim.plant.PlantParams`.
+motor and r the gear ratio (effort and friction in N·m at the joint). The parameters come from
+:class:`parasync_core.sim.plant.PlantParams`.
 """
 from __future__ import annotations
 

@@ -9,9 +9,9 @@ Every servo tick the plant passes through two checkpoints:
 ``drive``  the command is validated (NaN or infinite: rejected, never integrated, a fault), held when it is
            missing (zero-order hold) and counted by the watchdog (no valid command for ``watchdog_ticks``
            periods: amplifiers disabled), delayed by an injected extra delay, saturated and quantized like a DAC,
-           and turned into the plant's Drive (:func:`~parasync_core.sim.plant.new_drive`: efficiency loss, load step, disabled
-           amplifiers coasting or braking). A load step is an external effort: it acts whether the amplifiers
-           are enabled or not.
+           and turned into the plant's Drive (:func:`~parasync_core.sim.plant.new_drive`: efficiency loss, load
+           step, disabled amplifiers coasting or braking). A load step is an external effort: it acts whether the
+           amplifiers are enabled or not.
 
 Faults are scheduled in sim time or started on request (:meth:`Cabinet.trigger`, the plant node's services);
 e-stop and re-enable likewise. The checks are kernels (:mod:`parasync_core.kernels`): the same code runs inside
@@ -490,7 +490,7 @@ class Cabinet:
         has_ref = q_ref is not None
         ref = np.asarray(q_ref, dtype=float) if has_ref else self._no_ref
         self.k['read'](self.cs, self.cp, k, q, ref, has_ref,
-                               self._no_burst if burst is None else np.asarray(burst, dtype=float))
+                       self._no_burst if burst is None else np.asarray(burst, dtype=float))
         self.collect()
         return q
 
@@ -587,4 +587,3 @@ def first_stop(events: list[dict]) -> str | None:
             return (f"amplifiers disabled at tick {e['tick']} (t = {e['t']:.4f} s): {e.get('reason') or 'unknown'}"
                     + (f", motor{'s' if len(motors) > 1 else ''} {', '.join(map(str, motors))}" if motors else ''))
     return None
-

@@ -173,7 +173,7 @@ class Plant:
         self.engine = engine or setup.engine
         self.run = kernels.build(self.engine, {'measure': measure_entry, 'transition': transition_entry},
                                  setup.platform.kernels,
-                               f'{setup.platform.name}_plant')
+                                 f'{setup.platform.name}_plant')
         self.struct = start_state(setup)
         self.ps, self.p = self.struct.handle(self.engine), setup.params.handle(self.engine)
         self.n = setup.n_joints

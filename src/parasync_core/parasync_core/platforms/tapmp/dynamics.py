@@ -27,7 +27,6 @@ MODELS = ('exact', 'eq13')
 WORKSPACE = 30          # floats of scratch: M(x) [0:9], a right-hand side [9:12], J(x) [12:21], J⁻¹(x) [21:30]
 
 
-
 def body(mp: float, m1: float, m2: float, m3: float, Iy: float, L1: float, g: float, exact: bool) -> Struct:
     """Inertial and geometric parameters (SI): platform mass mp, auxiliary blocks m1 (left, with the motor mover),
     m2 (middle), m3 (right) [kg], platform inertia Iy about Y [kg·m²], platform width L1 [m], gravity g [m/s²];
