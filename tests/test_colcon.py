@@ -1,9 +1,11 @@
 """The packages are real, self-contained ament_python packages: colcon builds them from a copy of ``src/`` alone,
-the install space holds every shipped configuration and launch file, and its executables run them."""
+the install space holds every shipped configuration and launch file, its executables run them, and ``colcon test``
+runs the packages' own tests."""
 import os
 import shutil
 import subprocess
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
@@ -86,6 +88,16 @@ def test_colcon_build_and_run_installed_executables(tmp_path):
     tune = installed('parasync_tune', 'parasync-tune', str(config / 'tuning' / 'par4.yaml'), '--law', 'pd',
                      '--check')
     assert tune.returncode == 0, tune.stderr
+    # colcon test runs a package's own test/ (its unit tests and the ament lint tests) with pytest
+    tested = subprocess.run([str(colcon), 'test', '--base-paths', 'src', '--packages-select', 'parasync_traj',
+                             'parasync_ros'], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    assert tested.returncode == 0, tested.stdout + tested.stderr
+    for pkg in ('parasync_traj', 'parasync_ros'):
+        suite = ET.parse(tmp_path / 'build' / pkg / 'pytest.xml').getroot()
+        suite = suite if suite.tag == 'testsuite' else suite.find('testsuite')
+        names = {c.get('name') for c in suite.iter('testcase')}
+        assert {'test_flake8', 'test_pep257'} <= names and len(names) >= 3, names
+        assert (suite.get('failures'), suite.get('errors')) == ('0', '0')
     bad = tmp_path / 'bad.yaml'
     bad.write_text('plant:\n  ros__parameters:\n    viscous: [1.0, 2.0]\n')
     node = installed('parasync_plant', 'plant_node', '--ros-args', '--params-file', str(config / 'tapmp_sim.yaml'),

@@ -29,6 +29,7 @@ setup(
         *shipped('config', 'launch'),
     ],
     install_requires=['setuptools'],
+    extras_require={'test': ['pytest']},   # colcon test runs the package's test/ with pytest
     options={'build': {'build_base': scratch}, 'egg_info': {'egg_base': scratch}},
     zip_safe=True,
     maintainer='ParaSync developers',

@@ -21,6 +21,7 @@ setup(
     ],
     # mcap has no rosdep key: it comes from pip (requirements.txt).
     install_requires=['setuptools', 'pyyaml', 'mcap'],
+    extras_require={'test': ['pytest']},   # colcon test runs the package's test/ with pytest
     options={'build': {'build_base': scratch}, 'egg_info': {'egg_base': scratch}},
     zip_safe=True,
     maintainer='ParaSync developers',

@@ -22,6 +22,7 @@ setup(
     # distributed, optuna and pyarrow have no rosdep keys: they come from pip (requirements.txt).
     install_requires=['setuptools', 'numpy', 'pyyaml', 'distributed', 'optuna', 'pyarrow', 'matplotlib',
                       'scipy'],
+    extras_require={'test': ['pytest']},   # colcon test runs the package's test/ with pytest
     options={'build': {'build_base': scratch}, 'egg_info': {'egg_base': scratch}},
     zip_safe=True,
     maintainer='ParaSync developers',
