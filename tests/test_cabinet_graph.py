@@ -9,7 +9,8 @@ from parasync_record import analysis, bag_reader
 
 import domains
 import graph_runs as gr
-from test_runtime_params import Operator, call_trigger
+from parasync_ros.ctl import Operator
+from test_runtime_params import call_trigger
 
 
 def cabinet_events(bag):

@@ -6,40 +6,10 @@ import numpy as np
 from parasync_core import topics
 from parasync_core.sim import runner
 from parasync_record import analysis, bag_reader
+from parasync_ros.ctl import Operator
 
 import domains
 import graph_runs as gr
-
-
-class Operator:
-    """A service client of a running graph in an rclpy context of its own on the run's domain. Made before the
-    graph starts, so that its participant discovers the nodes while they start up: a fresh participant per
-    call needs seconds of discovery each time, and a fast run can end first."""
-
-    def __init__(self, domain: int) -> None:
-        import rclpy
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain)
-        self.node = rclpy.create_node('test_operator', context=self.ctx)
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.ctx)
-        self.executor.add_node(self.node)
-        self.clients: dict = {}
-
-    def call(self, srv_type, name: str, request):
-        if name not in self.clients:
-            self.clients[name] = self.node.create_client(srv_type, name)
-        cli = self.clients[name]
-        assert cli.wait_for_service(timeout_sec=20), name
-        for _ in range(4):  # a fresh client's first response can be lost while discovery completes: ask again
-            fut = cli.call_async(request)
-            self.executor.spin_until_future_complete(fut, timeout_sec=5)
-            if fut.result() is not None:
-                return fut.result()
-        raise TimeoutError(f'no response from {name}')
-
-    def close(self) -> None:
-        import rclpy
-        rclpy.try_shutdown(context=self.ctx)
 
 
 def set_params(op: Operator, node: str, values: dict) -> list:

@@ -28,5 +28,5 @@ setup(
     description=('rclpy glue shared by the ParaSync nodes: parameters from ROS 2 parameter files, QoS, stamps, '
                  'events, start-up handshake.'),
     license='Apache-2.0',
-    entry_points={'console_scripts': []},
+    entry_points={'console_scripts': ['parasync-ctl = parasync_ros.ctl:main']},
 )
