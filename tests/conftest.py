@@ -56,8 +56,8 @@ MARKED = {
     'graph': frozenset({'test_cabinet_graph', 'test_colcon', 'test_ctl', 'test_exit_status', 'test_graph',
                         'test_isolation', 'test_outputs', 'test_par4_graph', 'test_parameter_schema',
                         'test_platform_registry', 'test_portability', 'test_realtime', 'test_recorder_node',
-                        'test_runtime_params', 'test_sweep', 'test_tune', 'test_validation'}),
-    'slow': frozenset({'test_engines'}),
+                        'test_runtime_params', 'test_sweep', 'test_truth', 'test_tune', 'test_validation'}),
+    'slow': frozenset({'test_calibrate', 'test_engines'}),
 }
 
 

@@ -505,8 +505,9 @@ def write_report(runs: Iterable[Run | Mapping], out_dir: str | Path, figures: bo
             if p is not None] if figures else []
     keyed = [((r.label,), r.summary) for r in rs]
     md = [f'# ParaSync run comparison: {platform.title}', '',
-          f'{PRIMARY_DATA}. ' + basis_sentence('encoders') + ' STD, MAE and RMSE over the whole run; synchronization errors e_i − e_(i+1) in the ring of the '
-          'joints.', '', f'Baseline for the reduction rows: **{rs[0].label}**.', '', tables,
+          f'{PRIMARY_DATA}. ' + basis_sentence('encoders') + ' STD, MAE and RMSE over the whole run; '
+          'synchronization errors e_i − e_(i+1) in the ring of the joints.', '',
+          f'Baseline for the reduction rows: **{rs[0].label}**.', '', tables,
           '## Health of the runs', '', health_note(platform), '', health_markdown(keyed, ('Run',), platform),
           *runs_markdown([((r.label, r.law, r.summary.get('scenario') or '—'), r.summary) for r in rs],
                          ('Run', 'Law', 'Scenario'))]

@@ -1,5 +1,7 @@
 """What ``parasync-calibrate`` writes: the calibrated twin as a parameter file, the fit's record and a report.
 
+Files, in the output directory OUT:
+
     OUT/calibrated.yaml    the fitted values and the estimated encoder noise, an overlay for the base files
                            (``scripts/run_experiment.sh BASE… OUT/calibrated.yaml``, ``parasync-sim``)
     OUT/calibration.json   every number of the fit (values, standard errors, stages, integer choices, check)
