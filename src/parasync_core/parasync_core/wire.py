@@ -205,7 +205,7 @@ def encode_joint_trajectory(stamp_ns: int, names: Sequence[str], positions, velo
         raise ValueError(f'JointTrajectory positions must be (P, m), got shape {pos.shape}')
     P = len(pos)
     fields = [pos] + [_as_rows(a, P, w) for a, w in ((velocities, 'velocities'), (accelerations, 'accelerations'),
-                                                      (efforts, 'efforts'))]
+                                                     (efforts, 'efforts'))]
     times = np.zeros(P, dtype=np.int64) if time_from_start_ns is None else np.asarray(time_from_start_ns)
     if times.shape != (P,):
         raise ValueError(f'JointTrajectory time_from_start_ns must be ({P},), got shape {times.shape}')

@@ -169,7 +169,7 @@ class BagWriter:
         self.offer(topic, offered)
 
     def offer(self, topic: str, profiles: list[dict[str, Any]]) -> None:
-        """Add the QoS ``profiles`` the publishers of ``topic`` offer (each distinct profile once): in the channel's
+        """Add the QoS ``profiles`` the publishers of ``topic`` offer, each distinct profile once: in the channel's
         metadata if it has no message yet, in the rosbag2 record at close in any case."""
         offered = self._topics[topic].offered
         for p in profiles:

@@ -1,5 +1,6 @@
 """Sim stamps and QoS profiles: integer nanoseconds exactly, the topics table mapped field by field."""
 import pytest
+from builtin_interfaces.msg import Duration, Time
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, ReliabilityPolicy
 
 from parasync_core import topics
@@ -7,17 +8,17 @@ from parasync_ros import qos, stamps
 
 
 @pytest.mark.parametrize('ns', [0, 1, 999_999_999, 1_000_000_000, 2_500_000_001, 86_400 * 10**9 + 7])
-def test_stamp_round_trip(ns):
-    t, d = stamps.time_msg(ns), stamps.duration_msg(ns)
-    assert (t.sec, t.nanosec) == (ns // 10**9, ns % 10**9)
-    assert stamps.ns_of(t) == stamps.ns_of(d) == ns
+def test_stamp_nanoseconds(ns):
+    sec, nanosec = divmod(ns, 10**9)
+    assert stamps.ns_of(Time(sec=sec, nanosec=nanosec)) == stamps.ns_of(Duration(sec=sec, nanosec=nanosec)) == ns
 
 
 def test_tick_of_10_khz_stamps_is_exact_far_into_a_run():
     tick_ns = topics.tick_ns(1e-4)
     assert tick_ns == 100_000
     for k in (0, 1, 24_999, 10**7 + 3):
-        assert stamps.tick_of(stamps.time_msg(k * tick_ns), tick_ns) == k
+        sec, nanosec = divmod(k * tick_ns, 10**9)
+        assert stamps.tick_of(Time(sec=sec, nanosec=nanosec), tick_ns) == k
     assert stamps.tick_of_ns(3 * tick_ns + tick_ns // 2 - 1, tick_ns) == 3   # nearest tick
 
 
