@@ -56,7 +56,7 @@ def test_operating_a_running_par4_cabinet(tmp_path):
         gr.ctrl_c(p)
         out, _ = p.communicate(timeout=120)
     assert p.returncode == 130, out
-    events = [json.loads(m.data) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])]
+    events = [json.loads(m) for *_, m in bag_reader.read_messages(bag, topics=[topics.EVENTS])]
     names = [e['event'] for e in events if e['event'] not in analysis.PROTOCOL_EVENTS]
     assert names.index('fault_injected') < names.index('estop') < names.index('amplifiers_enabled'), names
     changed = [e for e in events if e['event'] == 'parameters_changed']
