@@ -39,14 +39,14 @@ def script_files(text: str) -> list[str]:
 
 
 def test_processes_per_deployment_are_the_run_scripts():
-    text = script('run_experiment.sh')
-    block = re.search(r'if \[ "\$deployment" = composed \]; then(.*?)\nelse(.*?)\nfi', text, re.S)
-    assert block, 'run_experiment.sh: the deployment block moved'
-    start = re.compile(r'^\s*start (servo|other) (\w+) (\w+) "[^"]+"( --params-file "\$rec_params")?', re.M)
-    started = {dep: tuple(Process(pkg, exe, bool(rec)) for _, pkg, exe, rec in start.findall(part))
-               for dep, part in zip(('composed', 'separate'), block.groups())}
-    assert started == NODES
-    assert [p.executable for p in NODES['separate']][0::3] == ['recorder_node', 'plant_node']   # first and last
+    text = script('run_experiment.sh')      # the script hands the deployment to the supervisor, which starts NODES
+    assert '--deployment "$deployment"' in text and 'exec "$venv/bin/parasync-run"' in text
+    assert NODES == {'composed': (Process('parasync_traj', 'trajectory_node'),
+                                  Process('parasync_plant', 'cabinet_node', recorder=True)),
+                     'separate': (Process('parasync_record', 'recorder_node', recorder=True),
+                                  Process('parasync_traj', 'trajectory_node'),
+                                  Process('parasync_control', 'controller_node'),
+                                  Process('parasync_plant', 'plant_node'))}
 
 
 def test_the_recorder_file_is_the_run_scripts(tmp_path):

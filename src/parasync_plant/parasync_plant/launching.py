@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 from parasync_core.params.reader import load_param_files
 from parasync_record.outputs import new_file
+from parasync_record.supervisor import nodes_of
 from parasync_ros.graph import GraphOptions
 
 PACKAGE = 'parasync_plant'
@@ -27,14 +28,9 @@ class Process(NamedTuple):
     recorder: bool = False      # the recorder runs in this process: it gets the recorder file
 
 
+#: the run supervisor's processes (``parasync_record.supervisor.nodes_of``, what the run script starts), per deployment
 NODES: dict[str, tuple[Process, ...]] = {
-    'composed': (Process('parasync_traj', 'trajectory_node'),
-                 Process('parasync_plant', 'cabinet_node', recorder=True)),
-    'separate': (Process('parasync_record', 'recorder_node', recorder=True),
-                 Process('parasync_traj', 'trajectory_node'),
-                 Process('parasync_control', 'controller_node'),
-                 Process('parasync_plant', 'plant_node')),
-}
+    d: tuple(Process(n.pkg, n.exe, bool(n.extra)) for n in nodes_of(d, '')) for d in ('composed', 'separate')}
 
 
 def run_files(config_dir: str | Path, template: str, values: dict[str, str], extra: str) -> list[str]:

@@ -47,6 +47,7 @@ SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 @dataclass
 class Node:
     """One process of the run: ``exe`` of ROS package ``pkg``, on the servo CPU or the others."""
+
     exe: str
     pkg: str
     servo: bool
@@ -186,7 +187,8 @@ class Supervisor:
                 print(line, flush=True)
 
     def finish(self) -> int:
-        """The exit status of the run that has ended (README "When things go wrong"), after the outcome and the analysis."""
+        """The exit status of the run that has ended (README "When things go wrong"), after the outcome and the
+        analysis."""
         print(f'[run] bag: {self.args.bag}', flush=True)
         if self.signalled:
             return EXIT_INTERRUPTED

@@ -24,7 +24,7 @@ LOCK = '_el'
 
 
 def names(shm: Path = SHM) -> set[str]:
-    """The Fast DDS segment names (without ``_el`` / ``sem.`` decorations) present in ``shm`` now."""
+    """The Fast DDS segment names present in ``shm`` now, without their ``_el`` and ``sem.`` decorations."""
     try:
         entries = os.listdir(shm)
     except OSError:
