@@ -19,6 +19,14 @@
 # After the checks the script becomes `parasync-run` (parasync_record/supervisor.py, same pid): it starts and
 # watches the nodes, honours SIGINT however the script was started, and cleans up after every kind of end.
 set -euo pipefail
+# A background job of a non-interactive shell starts with SIGINT ignored, and bash can neither trap nor reset a
+# signal ignored on entry: so that SIGINT works during the checks too, the script starts itself again once with
+# SIGINT at its default (coreutils env --default-signal; the supervisor it becomes handles it from then on).
+if [ -z "${PARASYNC_SIGINT_RESET:-}" ] && [ "$(trap -p INT)" = "trap -- '' SIGINT" ] &&
+   env --default-signal=INT true 2>/dev/null; then
+  export PARASYNC_SIGINT_RESET=1
+  exec env --default-signal=INT bash "$0" "$@"
+fi
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv=${PARASYNC_VENV:-$root/.venv}

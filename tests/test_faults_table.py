@@ -286,6 +286,32 @@ def background_sigint(c: Ctx) -> Result:
     return finish(p, logs_of(bag))
 
 
+def background_sigint_at_once(c: Ctx) -> Result:
+    """The same, SIGINT as soon as the script runs (in its checks, or, on a fast machine, already supervising)."""
+    bag = c.run / 'x.mcap'
+    p = start(c, ['bash', '-c', 'bash "$@" & wait $!', 'sh', SCRIPT, '--no-analysis', '--bag', str(bag), BASE,
+                  c.short(8.0)])
+    pid = started_script(p.pid)
+    os.kill(pid, signal.SIGINT)
+    return finish(p, logs_of(bag))
+
+
+def started_script(shell: int, timeout: float = 60) -> int:
+    """The pid of the background script of ``shell`` once it runs with SIGINT no longer ignored."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        for child in Path(f'/proc/{shell}/task/{shell}/children').read_text().split():
+            try:
+                ignored = int(next(line.split()[1] for line in Path(f'/proc/{child}/status').read_text()
+                                   .splitlines() if line.startswith('SigIgn:')), 16)
+            except (OSError, StopIteration):
+                continue
+            if not ignored & (1 << (signal.SIGINT - 1)):
+                return int(child)
+        time.sleep(0.005)
+    raise TimeoutError('the background script never ran with SIGINT handled')
+
+
 def script_killed(deployment: str) -> Callable[[Ctx], Result]:
     def act(c: Ctx) -> Result:
         p, bag, logs = graph_run(c, 20.0, deployment)
@@ -491,6 +517,7 @@ CASES = [
     Case('SIGINT to the pid', signalled('sigint'), 130, '[run] interrupted (SIGINT)', bag_closed),
     Case('SIGTERM to the pid', signalled('sigterm'), 130, '[run] interrupted (SIGTERM)', bag_closed),
     Case('SIGINT to a background job of a script', background_sigint, 130, '[run] interrupted (SIGINT)', bag_closed),
+    Case('SIGINT to a background job at once', background_sigint_at_once, 130, '', lambda c, r: None),
     Case('run script SIGKILLed, composed', script_killed('composed'), -9, '', bag_closed),
     Case('run script SIGKILLed, separate', script_killed('separate'), -9, '', bag_closed),
     Case('controller SIGKILLed', node_killed('controller_node', 'separate'), 137, 'controller_node died (status 137)',
