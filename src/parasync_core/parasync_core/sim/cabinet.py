@@ -38,7 +38,8 @@ EV_INJECTED, EV_CLEARED, EV_DISABLED, EV_WARNING, EV_MISSING, EV_RESUMED, EV_REJ
     EV_REFUSED = range(1, 11)
 REASONS = ('', 'fatal_following_error', 'soft_limit', 'encoder_dropout', 'watchdog', 'invalid_command', 'estop')
 R_FATAL, R_SOFT, R_DROPOUT, R_WATCHDOG, R_INVALID, R_ESTOP = range(1, 7)
-#: exit status of a run that completed but whose cabinet disabled the amplifiers on the way (README "When things go wrong: exit status")
+#: exit status of a run that completed but whose cabinet disabled the amplifiers on the way
+#: (README "When things go wrong: exit status")
 EXIT_CABINET_STOPPED = 4
 # counters of the state
 C_ENABLED, C_TRIP, C_MISSING, C_HAS_LAST, C_DELAYED, C_EVENTS, C_OVERFLOW = range(7)
