@@ -232,7 +232,7 @@ def _continuous(twin: Twin, floats: list[Unknown], fixed: dict, stages: list[int
         if floats:
             sol = least_squares(f, x, bounds=([u.low for u in floats], [u.high for u in floats]),
                                 x_scale=np.maximum(np.abs(x), 1e-12), method='trf')
-            x, n = sol.x, sol.nfev + sol.njev * (len(floats) + 1)
+            x, n = sol.x, sol.nfev + sol.njev * len(floats)   # a 2-point Jacobian: one replay per unknown
         else:
             sol, n = _Fixed(f(x)), 1
         n_eval += n
