@@ -93,3 +93,18 @@ def test_the_ring_coupling_integral_is_a_hidden_mode_and_left_out(default_config
     assert loop.hidden_modes(lp.controller) == [pytest.approx(1.0, abs=1e-9)]
     assert np.max(np.abs(np.linalg.eigvals(lp.closed_loop))) == pytest.approx(1.0, abs=1e-12)
     assert lp.spectral_radius < 1.0
+
+
+@pytest.mark.parametrize('delay', [0, 1, 2])
+def test_a_damping_gain_bounds_the_stiffness_of_a_45_degree_loop(stage, delay):
+    """PD on a mass m, l(s) = (k_p + k_d s)/(m s²): PM = atan(k_d ω_c / k_p) is 45° exactly at k_p = √2 k_d²/m
+    (then ω_c = √2 k_d/m) and falls as k_p grows; sampling and delay only take phase, ≈ ω_c T (d + ½) — the
+    bound README's fair comparison uses: the damping a ripple budget allows caps the stiffness of a 45° loop."""
+    kd = 600.0
+    bound = math.sqrt(2.0) * kd * kd / MASS
+    pm = [loop.linearize(load_run(decoupled_stage(f * bound, kd, delay))).margins()[0].phase_deg
+          for f in (0.5, 1.0, 2.0)]
+    lag = math.degrees(math.sqrt(2.0) * kd / MASS * T * (delay + 0.5))
+    assert pm[0] > pm[1] > pm[2]
+    assert pm[1] < 45.0
+    assert pm[1] == pytest.approx(45.0 - lag, abs=3.0)

@@ -115,6 +115,25 @@ def test_scaling_an_integer_is_refused(tmp_path):
         spec.load(path)
 
 
+@pytest.mark.parametrize('over, needle', [
+    ({'metrics': ['ripple'], 'plots': [{'metric': 'tracking.mae.2', 'x': 'plant.body.m2'}]},
+     "plots[0].metric: expected a column the metrics list keeps (ripple), got 'tracking.mae.2'"),
+    ({'plots': [{'metric': 'loop.phase_deg.1', 'x': 'plant.body.m2'}]},
+     "plots[0].metric: expected a loop column with linear: true, got 'loop.phase_deg.1'"),
+])
+def test_a_plot_of_a_column_the_table_will_not_have_is_refused_before_any_run(tmp_path, capsys, over, needle):
+    path = write_sweep(tmp_path, **over)
+    assert sweep_cli.main([str(path), '-o', str(tmp_path / 'out'), '--serial']) == 2
+    assert f'{path}: {needle}' in capsys.readouterr().err
+    assert not (tmp_path / 'out').exists()
+
+
+@pytest.mark.parametrize('path', sorted((ROOT / 'config' / 'sweeps').glob('*.yaml')), ids=lambda p: p.name)
+def test_every_shipped_sweep_and_each_of_its_runs_validates(path):
+    s = spec.load(path)
+    assert len(sweep.check(s)) == len(s.points()) > 0
+
+
 # --- the table, resuming, the cluster -----------------------------------------------------------------------
 
 def test_serial_sweep_writes_one_row_per_run_with_inputs_metrics_and_outcome(tmp_path):

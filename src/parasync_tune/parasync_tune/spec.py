@@ -20,7 +20,8 @@
       - {metric: ripple.rms.1, x: plant.viscous, y: plant.body.m2}
 
 Every mistake is refused with one line naming the file and the key; every run's configuration is then validated
-as ``parasync-sim --check`` validates one (:meth:`Sweep.check`), so a sweep never stops half way on a bad value.
+as ``parasync-sim --check`` validates one (:func:`parasync_tune.sweep.check`), so a sweep never stops half way on
+a bad value.
 """
 from __future__ import annotations
 
@@ -125,10 +126,11 @@ def from_doc(path: str, doc: Any, prefix: str = '') -> Sweep:
     metrics = doc.get('metrics') or []
     _require(isinstance(metrics, list) and all(isinstance(m, str) for m in metrics), where('metrics'),
              'a list of column prefixes', metrics)
-    plots = [_plot(where(f'plots[{i}]'), p, [d.key.text for d in dims]) for i, p in enumerate(doc.get('plots') or [])]
     linear = doc.get('linear', False)
     _require(isinstance(linear, bool), where('linear'), 'true or false', linear)
-    return Sweep(path, doc, base, fixed, dims, design, samples, seed, engine, tuple(metrics), plots, linear)
+    sweep = Sweep(path, doc, base, fixed, dims, design, samples, seed, engine, tuple(metrics), [], linear)
+    sweep.plots = [_plot(where(f'plots[{i}]'), p, sweep) for i, p in enumerate(doc.get('plots') or [])]
+    return sweep
 
 
 def _base_files(path: str, base: Any) -> list[Overlay]:
@@ -169,9 +171,17 @@ def _check_key(base: Base, where: str, text: str):
     return key
 
 
-def _plot(where: str, p: Any, varied: list[str]) -> Plot:
+def _plot(where: str, p: Any, sweep: Sweep) -> Plot:
+    """A plot whose axes are varied keys and whose metric the sweep's table will have (kept by ``metrics``;
+    ``loop.*`` only with ``linear``), so a misspelt figure is refused before any run."""
     _require(isinstance(p, dict) and set(p) <= {'metric', 'x', 'y'} and 'metric' in p and 'x' in p, where,
              'a mapping {metric, x[, y]}', p)
+    metric = p['metric']
+    _require(isinstance(metric, str) and sweep.keep(metric), f'{where}.metric',
+             f'a column the metrics list keeps ({", ".join(sweep.metrics)})', metric)
+    _require(not metric.startswith('loop.') or sweep.linear, f'{where}.metric', 'a loop column with linear: true',
+             metric)
+    varied = [d.key.text for d in sweep.dims]
     for axis in ('x', 'y'):
         _require(axis not in p or p[axis] in varied, f'{where}.{axis}', f'a varied key ({", ".join(varied)})',
                  p.get(axis))
