@@ -21,7 +21,8 @@ def cabinet_events(bag):
 def test_watchdog_disables_the_amplifiers_n_periods_after_the_controller_is_killed(tmp_path):
     bag = tmp_path / 'watchdog.mcap'
     rec = tmp_path / 'rec.yaml'
-    rec.write_text('recorder: {ros__parameters: {timeout: 10.0}}\n')  # the dead controller never says goodbye
+    rec.write_text('recorder: {ros__parameters: {timeout: 10.0}}\n'     # the dead controller never says goodbye
+                   'plant: {ros__parameters: {safety: {command_wait: 1.0}}}\n')  # the plant gives it 1 s, not 60
     p = gr.start(bag, gr.configs('sc_dc', gr.short_config(tmp_path, 1.0, **{'graph.progress_every': 0.2,
                                                                   'graph.deployment': 'separate'}), rec),
                  '--no-analysis', '--keep-going')

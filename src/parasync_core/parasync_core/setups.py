@@ -86,8 +86,9 @@ PLANT = Declarations.of([
           finite=False),
     Param('safety.watchdog_ticks', 'integer', 0, 'ticks', 'no valid command for this many periods: amplifiers '
           'disabled (0: off)', low=0, high=1_000_000),
-    Param('safety.command_wait', 'double', 1.0, 's', 'lock-step: wall time to wait for a command before it counts '
-          'missing', low=1e-6, high=3600.0),
+    Param('safety.command_wait', 'double', 60.0, 's', 'lock-step: wall time to wait for a command before it counts '
+          'missing (far beyond any scheduling stall of a loaded machine, so a slow machine never changes a result)',
+          low=1e-6, high=3600.0),
     Param('safety.disabled', 'string', 'coast', '', 'what disabled amplifiers do', choices=('coast', 'brake')),
     Param('safety.brake_damping', 'double_array', 0.0, 'effort·s/q', 'dynamic braking per joint', low=0.0,
           size=JOINTS),

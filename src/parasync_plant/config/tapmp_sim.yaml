@@ -51,7 +51,7 @@ plant:
       soft_min: [-0.04, -0.04, -0.04]               # m, soft position limits per motor
       soft_max: [0.04, 0.04, 0.04]
       watchdog_ticks: 10          # no valid command for 10 periods (1 ms) → amplifiers off
-      command_wait: 1.0           # s of wall time the lock-step plant waits before a command counts missing
+      command_wait: 60.0          # s of wall time the lock-step plant waits before a command counts missing
       disabled: brake             # coast | brake (dynamic braking when the amplifiers are off)
       brake_damping: [200.0, 200.0, 200.0]          # N·s/m
     dac:

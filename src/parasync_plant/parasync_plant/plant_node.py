@@ -155,9 +155,14 @@ class PlantNode(graph.GraphNode):
     def command_lockstep(self, k: int) -> np.ndarray | None:
         """Wait for the command of tick k; after the first miss only one servo period (the watchdog counts).
         With the amplifiers off the loop still waits: the controller keeps computing and nothing is lost."""
-        wait = self.setup.safety.command_wait if self.cabinet.missing == 0 else self.ts
-        self.wait_for(lambda: k in self.command, wait)
-        return self.command.pop(k, None)
+        first = self.cabinet.missing == 0
+        self.wait_for(lambda: k in self.command, self.setup.safety.command_wait if first else self.ts)
+        u = self.command.pop(k, None)
+        if u is None and first:
+            self.get_logger().warning(f'lock-step: no command for tick {k} within {self.setup.safety.command_wait:g} '
+                                      's of wall time; going on without it (the watchdog counts), so this run no '
+                                      'longer equals its in-process run')
+        return u
 
     def command_realtime(self, k: int) -> np.ndarray | None:
         """The newest command answering tick k − 1 or later; older ones arrived too late."""

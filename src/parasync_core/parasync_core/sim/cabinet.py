@@ -71,7 +71,7 @@ class SafetyParams:
     soft_max: tuple[float, ...]
     brake_damping: tuple[float, ...]
     watchdog_ticks: int = 0                  # no valid command for this many periods → disable (0: off)
-    command_wait: float = 1.0                # lock-step: wall s to wait for a command before it counts missing
+    command_wait: float = 60.0               # lock-step: wall s to wait for a command before it counts missing
     disabled: str = 'coast'                  # coast | brake
     dac_bits: int = 0                        # DAC resolution over ±dac_full_scale (0: no quantization)
     dac_full_scale: float = math.inf         # command units
