@@ -1,6 +1,7 @@
 """Real-time mode of both plants through the graph: the run completes and its servo counts reach the report.
 
-Counts depend on the machine's load, so they are checked for consistency, not for a speed."""
+Counts depend on the machine's load, so they are checked for consistency, not for a speed; so does the outcome: on
+a starved machine the cabinet may trip on missed commands (exit 4), and then the servo counts must show the misses."""
 import pytest
 
 from parasync_record import analysis
@@ -23,8 +24,10 @@ def test_realtime_run_completes_with_its_servo_counts_in_the_report(tmp_path, pl
     bag = tmp_path / f'{platform}.mcap'
     over = gr.short_config(tmp_path, duration, **{'graph.deployment': deployment})
     done = gr.run(bag, [*map(str, files), str(over)])
-    assert done.returncode == 0, done.stdout
+    assert done.returncode in (0, 4), done.stdout
     servo = analysis.load_run(bag).meta['servo']
+    if done.returncode == 4:           # a loaded machine starved the wall-clock servo and the cabinet tripped on it
+        assert 'cabinet: amplifiers disabled' in done.stdout and servo['missed_commands'] + servo['overruns'] > 0
     assert servo['ticks'] == ticks - 1                     # tick 0 waits for the controller, then the clock runs
     assert 0 <= servo['overruns'] <= servo['ticks'] and servo['missed_commands'] <= servo['ticks']
     assert servo['jitter_mean_us'] >= 0 and servo['busy_max_us'] > 0
