@@ -51,13 +51,14 @@ def venv_bin(name: str) -> str:
 # The suite in two parts (README "Tests"). ``graph``: the modules whose tests start processes (node graphs over DDS,
 # the run and job scripts, colcon and pip builds, Dask workers, nodes that check parameters). ``slow``: long
 # in-process comparisons (every law × platform × option in both engines). Everything else, with the packages' own
-# tests (src/<pkg>/test), is the fast unit subset: ``scripts/test.sh -m "not graph and not slow"``.
+# tests (src/<pkg>/test), is the fast unit subset: ``scripts/test.sh -m "not graph and not slow"``. A module of
+# mostly fast tests marks its few others itself (``@pytest.mark.graph``: test_truth, test_sweep).
 MARKED = {
     'graph': frozenset({'test_cabinet_graph', 'test_colcon', 'test_ctl', 'test_exit_status', 'test_faults_table',
                         'test_graph',
                         'test_isolation', 'test_outputs', 'test_par4_graph', 'test_parameter_schema',
                         'test_platform_registry', 'test_portability', 'test_realtime', 'test_recorder_node',
-                        'test_runtime_params', 'test_sweep', 'test_truth', 'test_tune', 'test_validation'}),
+                        'test_runtime_params', 'test_tune'}),
     'slow': frozenset({'test_calibrate', 'test_engines'}),
 }
 

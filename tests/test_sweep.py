@@ -194,6 +194,7 @@ def test_another_sweep_or_a_foreign_directory_is_refused(tmp_path, capsys):
     assert (foreign / 'notes.txt').read_text() == 'mine' and len(list(foreign.iterdir())) == 1
 
 
+@pytest.mark.graph
 def test_two_dask_workers_give_the_serial_rows_bit_for_bit(tmp_path):
     pytest.importorskip('distributed')
     path = write_sweep(tmp_path, samples=8)

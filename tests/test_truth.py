@@ -33,6 +33,7 @@ def sc_dc(tmp_path_factory):
     return run(tmp_path_factory.mktemp('truth'), TAPMP, 'sc_dc', duration=0.2)
 
 
+@pytest.mark.slow
 def test_true_joints_are_the_inverse_kinematics_of_the_true_pose(sc_dc, tmp_path):
     L1 = sc_dc.meta['rig']['L1']
     want = np.array([tapmp_kin.inverse(*x, L1) for x in sc_dc.x_true])
@@ -96,6 +97,7 @@ def test_a_bag_missing_some_truth_samples_says_so_and_uses_the_others(sc_dc, tmp
     np.testing.assert_array_equal(got['true']['tracking']['mae'], want)
 
 
+@pytest.mark.slow
 def test_tapmp_report_tables_1_to_3_are_true_state_with_the_encoder_tables_after(tmp_path):
     runs = [analysis.analyse_timeseries(run(tmp_path, TAPMP, law), series=True) for law in ('apd_dc', 'sc_dc')]
     out = report.write_report(runs, tmp_path / 'rep', figures=False)
@@ -137,6 +139,7 @@ def test_par4_report_keeps_the_encoder_tables_and_adds_the_true_state(tmp_path):
     assert float(rows[0]['true_rmse_rad']) == s['true']['tracking']['rmse'][0]
 
 
+@pytest.mark.graph
 def test_a_graph_without_the_truth_topic_records_what_a_rig_has(tmp_path):
     """``graph.truth: false``: the plant publishes no /parasync/truth, the run completes as usual, and the analysis
     has the encoder view only — the same numbers as with the truth on."""
