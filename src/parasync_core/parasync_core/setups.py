@@ -14,7 +14,7 @@ from typing import Any
 
 from . import platforms
 from .control.compensation import tde_condition
-from .control.laws import LAWS, Law
+from .control.laws import LAWS, SI, Law, LawUnits
 from .kernels import ENGINES
 from .params.declare import JOINTS, Declarations, Param
 from .params.reader import ConfigError, Flat, Overlay, Reader, load_param_files
@@ -293,10 +293,11 @@ class ControllerSetup:
     engine: str = 'numpy'
     tde_condition: float | None = None     # 001 eq. 25's worst ‖I − M⁻¹M̄‖₂ along the path (TDE laws)
     start: str = 'on_trajectory'           # the run's start (shared key): a flying start seeds the histories
+    units: LawUnits = SI                   # the units the gains are written in (the platform's law_units)
 
     def with_gains(self, values: dict) -> 'ControllerSetup':
         """The same controller with other gains of its law (the eq. 25 check is the caller's)."""
-        return replace(self, values=dict(values), gains=self.law.gains_of(values, self.gains.limit))
+        return replace(self, values=dict(values), gains=self.law.gains_of(values, self.gains.limit, self.units))
 
     @property
     def n_joints(self) -> int:
@@ -328,12 +329,13 @@ def controller_from(flat: Flat) -> ControllerSetup:
     r.require('law', name in LAWS, f'one of {", ".join(LAWS)}', name)
     law = LAWS[name]
     values = {g.name: r(f'gains.{law.name}.{g.name}') for g in law.gains}
+    units = platform.law_units(r) if platform.law_units else SI
     model = platform.model(r)
     path = platform.path(r)
     platform.check_path(r, path)
-    tde = check_tde(r, law, values, model, platform, path) if law.time_delay else None
-    setup = ControllerSetup(platform, law, values, law.gains_of(values, r('command_limit')), model,
-                            r('servo_period'), r('engine'), tde, r('start'))
+    tde = check_tde(r, law, law.si_values(values, units), model, platform, path) if law.time_delay else None
+    setup = ControllerSetup(platform, law, values, law.gains_of(values, r('command_limit'), units), model,
+                            r('servo_period'), r('engine'), tde, r('start'), units)
     r.check_unknown()
     return setup
 

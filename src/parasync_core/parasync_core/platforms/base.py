@@ -54,6 +54,7 @@ class Platform:
     task_errors: Callable | None = None            # (x_ref, q_meas, rig info) → task errors, or None
     report: Any = None                             # the report layout of the platform's paper (or None)
     stats: tuple[str, ...] = ('std', 'mae', 'rmse')   # the error statistics its paper reports
+    law_units: Callable | None = None              # Reader → the LawUnits its gains are written in (None: SI)
     extra: dict = field(default_factory=dict)
 
     @property

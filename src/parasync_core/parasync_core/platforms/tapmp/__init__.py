@@ -43,5 +43,5 @@ PLATFORM = Platform(
     defaults={'servo_period': 1e-4, 'substeps': 1, 'coulomb_velocity': 1e-4, 'chunk_points': 500},
     plant_body=params.plant_body, path=params.path_from, geometry=params.geometry_from, model=params.model_from,
     command_mass_matrix=params.command_mass_matrix, check_path=params.check_path, check_poses=params.check_poses,
-    run_info=run_info, report=report, task_errors=task_errors, stats=('std', 'mae'),
+    run_info=run_info, report=report, task_errors=task_errors, stats=('std', 'mae'), law_units=params.law_units,
 )

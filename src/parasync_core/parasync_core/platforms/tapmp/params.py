@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 
+from ...control.laws import LawUnits
 from ...params.declare import JOINTS, Declarations, Param
 from ...params.reader import Reader
 from ...structs import Struct
@@ -45,9 +46,19 @@ PLANT = Declarations.of(_body('body', 'true') + [
     Param('force_per_command_unit', 'double', 1.0, 'N', 'amplifier gain κ per command unit', low=0.0,
           open_low=True, high=1e12),
     Param('encoder_lsb', 'double', 0.0, 'm', 'encoder resolution (0: ideal)', low=0.0, high=1.0),
+    Param('drive_chain.volts_per_unit', 'double', 0.0, 'V', 'DAC output per command unit (PMAC 16 bit: 10 V / '
+          '32767 counts); 0: no DAC-volts stage, κ = force_per_command_unit', low=0.0, high=1e6),
+    Param('drive_chain.amps_per_volt', 'double', 1.0, 'A/V', 'current amplifier gain (torque mode)', low=0.0,
+          open_low=True, high=1e6),
+    Param('drive_chain.newtons_per_amp', 'double', 1.0, 'N/A', 'motor force constant K_f', low=0.0, open_low=True,
+          high=1e6),
 ])
 CONTROLLER = Declarations.of(_body('model', "controller's identified") + [
     Param('model_form', 'string', 'eq13', '', "mass matrix form of the controller's model", choices=MODELS),
+    Param('units.counts_per_metre', 'double', 1.0, 'counts/m', "the law's position unit: readings e' = s·e in "
+          'counts (1: metres; the 100 nm grating: 1e7)', low=0.0, open_low=True, high=1e12),
+    Param('units.velocity_time', 'double', 1.0, 's', "the law's velocity unit: ė' = s·τ_v·ė in counts per τ_v "
+          '(1: per second; 1e-4: per servo cycle)', low=0.0, open_low=True, high=1e3),
 ])
 TRAJECTORY = Declarations.of([
     Param('L1', 'double', 0.09, 'm', 'platform width of the inverse kinematics q_d = IK(x_d) (000 eq. 2)',
@@ -59,10 +70,27 @@ def body_from(r: Reader, prefix: str, form: str) -> Struct:
     return dynamics.body(*(r(f'{prefix}.{k}') for k in BODY_MEANING), exact=form == 'exact')
 
 
+def force_per_unit(r: Reader) -> float:
+    """κ [N per command unit]: ``force_per_command_unit``, or with a DAC-volts stage the drive chain
+    κ = (V per unit) · (A/V) · K_f [N/A] (a PMAC's DAC count → volts → amplifier current → motor force)."""
+    volts = r('drive_chain.volts_per_unit')
+    if volts == 0.0:
+        return r('force_per_command_unit')
+    r.require('force_per_command_unit', r('force_per_command_unit') == 1.0,
+              '1 when drive_chain.volts_per_unit > 0 (κ is the drive chain\'s, set it once)',
+              r('force_per_command_unit'))
+    return volts * r('drive_chain.amps_per_volt') * r('drive_chain.newtons_per_amp')
+
+
 def plant_body(r: Reader) -> tuple:
     """(body, amplifier gain κ, limit f_max, gear ratio 1, encoder LSB): a linear motor takes force commands."""
-    kappa = r('force_per_command_unit')
+    kappa = force_per_unit(r)
     return body_from(r, 'body', r('model')), (kappa,) * 3, r('force_limit'), (1.0,) * 3, r('encoder_lsb')
+
+
+def law_units(r: Reader) -> LawUnits:
+    """The units the controller's gains are written in (:class:`~parasync_core.control.laws.LawUnits`)."""
+    return LawUnits(r('units.counts_per_metre'), r('units.velocity_time'))
 
 
 def path_from(r: Reader) -> CircleSine:
