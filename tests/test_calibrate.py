@@ -96,7 +96,7 @@ def test_unknowns_get_ranges_around_the_base_values():
 
 @pytest.mark.parametrize('args, message', [
     (['--fit', 'plant.body.m9'], 'plant.body.m9'),
-    (['--fit', 'controller.gains.sc_dc.D'], 'only plant parameters'),
+    (['--fit', 'controller.gains.sc_dc.D'], 'only parameters of plant'),
     (['--fit', 'plant.viscous'], 'different values'),
     (['--fit', 'plant.safety.disabled'], 'a number is needed'),
     (['--fit', 'plant.body.m2', '--bound', 'plant.body.m2=3:4'], 'hold the base value'),

@@ -96,17 +96,18 @@ class Calibration:
         return self.stages[-1]['cost'] <= DRIFT * self.stages[0]['cost']
 
 
-def unknowns(base: Base, texts: Sequence[str], bounds: dict[str, tuple[float, float]] | None = None) -> list[Unknown]:
-    """The unknowns named by ``texts`` (varied keys of plant parameters) with their base values and ranges; an
-    array key without ``[j]`` is one value for every joint (the base's must then be equal). ConfigError names the
-    key that cannot be fitted."""
+def unknowns(base: Base, texts: Sequence[str], bounds: dict[str, tuple[float, float]] | None = None,
+             sections: tuple[str, ...] = ('plant',)) -> list[Unknown]:
+    """The unknowns named by ``texts`` (varied keys of parameters of ``sections``) with their base values and
+    ranges; an array key without ``[j]`` is one value for every joint (the base's must then be equal). ConfigError
+    names the key that cannot be fitted."""
     bounds = dict(bounds or {})
     out = []
     for text in texts:
         try:
             key = parse_key(text)
-            if key.section != 'plant':
-                raise ValueError('only plant parameters describe the twin (section plant)')
+            if key.section not in sections:
+                raise ValueError(f'only parameters of {", ".join(sections)} describe the twin here')
             p = base.param(key)
             if p.element not in ('double', 'integer'):
                 raise ValueError(f'a number is needed, it is {p.type}')

@@ -1,10 +1,12 @@
-"""``parasync-calibrate``: fit named unknowns of a twin to a recorded bag (:mod:`.calibrate`).
+"""``parasync-calibrate``: fit named unknowns of a twin to a recorded bag (:mod:`.calibrate`) or to published
+numbers (``--targets``, :mod:`.calibrate_targets`).
 
     parasync-calibrate BAG --base FILE [FILE …] --fit KEY [--fit KEY …] [--bound KEY=LO:HI …]
                        [--first S] [--horizon S] [--engine numba|numpy] -o OUT
+    parasync-calibrate --targets FILE --base FILE [FILE …] --fit KEY [--fit KEY …] [--bound KEY=LO:HI …] -o OUT
 
-KEY: a plant parameter as a varied key (``plant.body.m2``, ``plant.viscous[2]``, ``plant.command_delay``). OUT must
-be new; it gets calibrated.yaml, calibration.json and report.md (:mod:`.calibrate_report`). Exit status: 0
+KEY: a plant parameter as a varied key (``plant.body.m2``, ``plant.viscous[2]``, ``plant.command_delay``; with
+``--targets`` also a controller one, e.g. ``controller.units.velocity_time``, and decimal only). OUT must be new; it gets calibrated.yaml, calibration.json and report.md (:mod:`.calibrate_report`). Exit status: 0
 calibrated, 3 fitted but the twin does not follow the rig (its residual grows with the horizon: the model lacks
 something; the files are written all the same), 2 refused before any replay (the message names the file, key or
 path).
@@ -12,6 +14,7 @@ path).
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from pathlib import Path
 
@@ -19,7 +22,7 @@ from parasync_core.params.reader import ConfigError
 from parasync_core.sim.runner import ENGINES
 from parasync_record import analysis, bag_reader, outputs
 
-from . import calibrate, calibrate_report
+from . import calibrate, calibrate_report, calibrate_targets, calibrate_targets_report
 from .variation import Base
 
 EXIT_DOES_NOT_FOLLOW = 3
@@ -38,7 +41,8 @@ def bound(text: str) -> tuple[str, tuple[float, float]]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='parasync-calibrate', description=__doc__.split('\n')[0])
-    ap.add_argument('bag', help='the recorded bag (MCAP)')
+    ap.add_argument('bag', nargs='?', help='the recorded bag (MCAP)')
+    ap.add_argument('--targets', metavar='FILE', help='fit to the published numbers of FILE instead of a bag')
     ap.add_argument('--base', nargs='+', required=True, metavar='FILE', help='the twin\'s parameter files')
     ap.add_argument('--fit', action='append', required=True, metavar='KEY', help='a plant parameter to fit')
     ap.add_argument('--bound', action='append', default=[], type=bound, metavar='KEY=LO:HI',
@@ -54,6 +58,10 @@ def main(argv: list[str] | None = None) -> int:
             raise outputs.OutputError(f'-o {out.absolute()}: exists (a calibration never overwrites; choose a new '
                                       'path)')
         outputs.report_dir(out, '-o')
+        if (a.bag is None) == (a.targets is None):
+            raise ConfigError('give a bag or --targets FILE, one of them')
+        if a.targets is not None:
+            return _targets(a, out, argv)
         if a.first <= 0 or (a.horizon is not None and a.horizon <= 0):
             raise ConfigError('--first and --horizon: expected seconds > 0')
         bag = analysis.load_run(a.bag)
@@ -71,6 +79,22 @@ def main(argv: list[str] | None = None) -> int:
         print('parasync-calibrate: the twin does not follow the rig (its residual grows with the horizon): the '
               'model lacks something; see the report', file=sys.stderr)
         return EXIT_DOES_NOT_FOLLOW
+    return 0
+
+
+def _targets(a: argparse.Namespace, out: Path, argv: list[str] | None) -> int:
+    """The ``--targets`` mode: refuse before any run (ConfigError to the caller), then fit and write."""
+    base = Base(a.base)
+    fitted = calibrate.unknowns(base, a.fit, dict(a.bound), sections=('plant', 'controller'))
+    if any(u.integer or u.low <= 0 for u in fitted):
+        raise ConfigError(f'--fit: {[u.name for u in fitted]}: --targets fits decimal factors with a range > 0')
+    twin = calibrate_targets.TargetTwin(base, fitted, calibrate_targets.load_targets(a.targets), a.engine)
+    result = calibrate_targets.fit(twin)
+    command = shlex.join(['parasync-calibrate', *(sys.argv[1:] if argv is None else argv)])
+    calibrate_targets_report.write(out, twin, result, command)
+    fitted_text = ', '.join(f'{k} = {v:.6g}' for k, v in result.values.items())
+    print(f'parasync-calibrate: {fitted_text}; RMS ln ratio {result.base_rms_log_ratio:.3f} → '
+          f'{result.rms_log_ratio:.3f}; report in {out / "report.md"}')
     return 0
 
 
