@@ -1,0 +1,110 @@
+"""000's PMAC unit model: counts ↔ metres and DAC counts ↔ newtons by hand, the targets mode of parasync-calibrate
+recovering hidden unit factors from the metrics of a run, and the shipped fit of Tables 4–6 reproducing itself."""
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from parasync_core.control.controller import Controller, Reference
+from parasync_core.params.reader import ConfigError, Overlay
+from parasync_core.setups import load_run
+from parasync_core.sim import runner
+from parasync_record import analysis, sim_cli
+from parasync_tune import calibrate_cli
+
+from conftest import CONFIG
+
+PMAC = [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'tapmp_experiment.yaml'), str(CONFIG / 'pmac' / 'tapmp_pmac.yaml')]
+FIT = CONFIG / 'pmac' / 'fit'
+
+
+def _with(*docs: dict) -> list:
+    return [*PMAC, *(Overlay(f'o{i}', d) for i, d in enumerate(docs))]
+
+
+def test_a_dac_count_is_volts_times_amps_per_volt_times_the_force_constant():
+    """10 V / 32767 · 1 A/V · 10.92 N/A = 3.3326 mN per DAC count; full scale 32767 counts = 109.2 N."""
+    cfg = load_run(_with({'controller': {'ros__parameters': {'law': 'apd_dc'}}}))
+    kappa = 3.0518e-4 * 1.0 * 10.92
+    assert cfg.plant.params.gain.tolist() == [kappa] * 3
+    assert kappa == pytest.approx(3.3326e-3, rel=1e-4) and 32767 * kappa == pytest.approx(109.2, rel=1e-3)
+    doubled = load_run(_with({'plant': {'ros__parameters': {'drive_chain': {'amps_per_volt': 2.0}}}}))
+    assert doubled.plant.params.gain[0] == pytest.approx(2 * kappa, rel=1e-15)
+
+
+def test_kappa_is_set_once_the_drive_chain_or_force_per_command_unit():
+    with pytest.raises(ConfigError, match='force_per_command_unit'):
+        load_run(_with({'plant': {'ros__parameters': {'force_per_command_unit': 2.0}}}))
+
+
+def test_the_law_reads_counts_and_counts_per_servo_cycle_and_outputs_dac_counts():
+    """APD–DC (K_T1 = 0) with eq. 43's k_p = 3.8, k_v = 30: a 1 µm error is 10 counts → 38 DAC counts; one more
+    count of error in one servo cycle adds ė' = 1 count/cycle → 30 DAC counts: 3.8·11 + 30 = 71.8."""
+    cfg = load_run(_with({'controller': {'ros__parameters': {'law': 'apd_dc', 'gains': {'apd_dc': {
+        'K_T1': [0.0, 0.0, 0.0]}}}}}))
+    g = cfg.controller.gains.feedback
+    assert g.kp.tolist() == pytest.approx([3.8e7, 3.0e7, 4.0e7], rel=1e-15)     # DAC counts per metre
+    assert g.kd.tolist() == pytest.approx([3.0e4, 3.0e4, 2.8e4], rel=1e-15)     # DAC counts per m/s
+    ctl = Controller(cfg.controller, 'numpy')
+    z = np.zeros(3)
+    ref = Reference(np.full(3, 0.01), z, z, np.zeros(3), z, z)
+    q = np.full(3, 0.01 - 1e-6)
+    assert ctl.step(q, ref, 1e-4) == pytest.approx([38.0, 30.0, 40.0], rel=1e-9)
+    assert ctl.step(q - 1e-7, ref, 1e-4) == pytest.approx([71.8, 63.0, 72.0], rel=1e-9)
+
+
+def test_the_feedforward_reads_u_d_in_counts():
+    """K_T = 3e-5 on u_d in kg·counts/s² (1e7 · N) is 300 DAC counts per newton of model force."""
+    cfg = load_run(_with())
+    assert cfg.controller.gains.compensation.K.tolist() == pytest.approx([300.0] * 3, rel=1e-12)
+    assert cfg.controller.values['K_T'] == (3e-5,) * 3                          # as printed (eq. 42)
+
+
+def _targets(path, metrics: dict) -> None:
+    entries = [{'law': law, 'group': g, 'stat': s, 'values': [v * 1e6 for v in a[g][s]], 'cite': f'{law} {g} {s}'}
+               for law, a in metrics.items() for g in ('tracking', 'synchronization', 'task') for s in ('std', 'mae')]
+    path.write_text(yaml.safe_dump({'source': 'a run with hidden factors', 'basis': 'encoders', 'scale': 1e-6,
+                                    'targets': entries}), encoding='utf-8')
+
+
+def test_the_targets_mode_recovers_hidden_unit_factors_from_a_runs_metrics(tmp_path):
+    short = tmp_path / 'short.yaml'
+    short.write_text('/**: {ros__parameters: {duration: 1.5}}\n')
+    hidden = {'plant': {'ros__parameters': {'drive_chain': {'newtons_per_amp': 10.6}}},
+              'controller': {'ros__parameters': {'units': {'velocity_time': 5e-4}}}}
+    metrics = {law: analysis.analyse_timeseries(runner.run(load_run(
+        [*PMAC, str(short), Overlay('law', {'controller': {'ros__parameters': {'law': law}}}), Overlay('h', hidden)]),
+        'numba')) for law in ('apd_dc', 'sc_dc')}
+    _targets(tmp_path / 'targets.yaml', metrics)
+    out = tmp_path / 'fit'
+    assert calibrate_cli.main(['--targets', str(tmp_path / 'targets.yaml'), '--base', *PMAC, str(short),
+                               '--fit', 'plant.drive_chain.newtons_per_amp', '--fit', 'controller.units.velocity_time',
+                               '--bound', 'controller.units.velocity_time=1e-5:1e-2', '-o', str(out)]) == 0
+    record = json.loads((out / 'calibration.json').read_text(encoding='utf-8'))
+    assert record['values']['plant.drive_chain.newtons_per_amp'] == pytest.approx(10.6, rel=0.02)
+    assert record['values']['controller.units.velocity_time'] == pytest.approx(5e-4, rel=0.02)
+    assert record['base_rms_log_ratio'] > 0.3 and record['rms_log_ratio'] < 0.01
+
+
+def test_a_bad_targets_file_is_refused_before_any_run(tmp_path, capsys):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('targets:\n  - {law: sc_dc, group: tracking, stat: rms, values: [1.0]}\n', encoding='utf-8')
+    out = tmp_path / 'fit'
+    assert calibrate_cli.main(['--targets', str(bad), '--base', *PMAC, '--fit', 'plant.drive_chain.newtons_per_amp',
+                               '-o', str(out)]) == 2
+    err = capsys.readouterr().err
+    assert 'targets[0]' in err and err.count('\n') == 1 and not out.exists()
+
+
+def test_the_shipped_fit_validates_and_reproduces_its_recorded_metrics():
+    files = [*PMAC, str(FIT / 'calibrated.yaml')]
+    assert sim_cli.main([*files, '--check']) == 0
+    record = json.loads((FIT / 'calibration.json').read_text(encoding='utf-8'))
+    got = {law: analysis.analyse_timeseries(runner.run(load_run(
+        [*files, Overlay('law', {'controller': {'ros__parameters': {'law': law}}})]), 'numba'))
+        for law in ('apd_dc', 'sc_dc')}
+    for c in record['cells']:
+        assert got[c['law']][c['group']][c['stat']][c['axis'] - 1] == pytest.approx(c['fitted'], rel=1e-6), c['cite']
+    assert record['rms_log_ratio'] < record['base_rms_log_ratio']
+    assert all(p['inside'] for p in record['plausibility'])
