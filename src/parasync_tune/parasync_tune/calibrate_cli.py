@@ -6,10 +6,11 @@ numbers (``--targets``, :mod:`.calibrate_targets`).
     parasync-calibrate --targets FILE --base FILE [FILE …] --fit KEY [--fit KEY …] [--bound KEY=LO:HI …] -o OUT
 
 KEY: a plant parameter as a varied key (``plant.body.m2``, ``plant.viscous[2]``, ``plant.command_delay``; with
-``--targets`` also a controller one, e.g. ``controller.units.velocity_time``, and decimal only). OUT must be new; it gets calibrated.yaml, calibration.json and report.md (:mod:`.calibrate_report`). Exit status: 0
-calibrated, 3 fitted but the twin does not follow the rig (its residual grows with the horizon: the model lacks
-something; the files are written all the same), 2 refused before any replay (the message names the file, key or
-path).
+``--targets`` also a controller one, e.g. ``controller.units.velocity_time``, and decimal only). OUT must be new;
+it gets calibrated.yaml, calibration.json and report.md (:mod:`.calibrate_report`, :mod:`.calibrate_targets_report`).
+Exit status: 0 calibrated, 3 fitted but the twin does not follow the rig (its residual grows with the horizon: the
+model lacks something; the files are written all the same), 2 refused before any replay (the message names the
+file, key or path).
 """
 from __future__ import annotations
 
