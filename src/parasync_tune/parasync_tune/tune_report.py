@@ -78,13 +78,19 @@ def _markdown(study: Study, nominal: dict[str, dict], figures: Sequence[str]) ->
             j = study.best_within(base.ripple * k)
             if j:
                 lines.append(f'- at ≤ {k:g}× the base gains\' ripple: trial {j.number}, objective '
-                             f'{j.objective:.4g} ({100 * (1 - j.objective / base.objective):.1f} % below the base)')
+                             f'{j.objective:.4g} ({_relative(j.objective, base.objective)}; the base is '
+                             f'{"feasible" if base.feasible else "not feasible"})')
     lines += ['', '## Nominal plant, per joint (SI)', '']
     cols = sorted({k.rsplit('.', 1)[0] for r in nominal.values() for k in r if k.count('.') == 2
                    and k.split('.')[0] in ('tracking', 'synchronization', 'ripple', 'effort')})
     lines += md_table(['metric', 'base', 'tuned'], [
         [c, _joints(nominal.get('base', {}), c), _joints(nominal.get('tuned', {}), c)] for c in cols]) + ['']
     return lines + _figures(figures)
+
+
+def _relative(value: float, base: float) -> str:
+    """'38.2 % below the base' or '7.09× the base'."""
+    return f'{100 * (1 - value / base):.1f} % below the base' if value <= base else f'{value / base:.3g}× the base'
 
 
 def _joints(row: dict, prefix: str) -> str:

@@ -3,16 +3,19 @@
 # Plants: motor-block and platform masses ±5 %, viscous and Coulomb friction ×0.5–2, 1–2 ticks of command
 # delay, other encoder-noise seeds (a Latin hypercube of 64). Margins: loop-at-a-time of the linearized sampled
 # loop with each plant's delay. Ripple limit: four times the paper gains' own ripple, so that the Pareto front
-# covers "the same ripple", "twice the ripple" and beyond (with 2× the limit, 40 SC–DC candidates found none
-# meeting a 45° phase margin on all 64 plants).
+# covers "the same ripple", "twice the ripple" and beyond.
+# Search space: one factor per gain, shared by the motors (per_joint: false), over ranges that reach the 45°
+# region — a 45° loop needs the stiffness well below the paper's (k ≤ √2 Λv²/m, README "Why the 45° targets …";
+# config/sweeps/tapmp_sc_dc_margin.yaml: Λp ×0.02, B ×0.1, D ×0.05–0.5). With a factor per motor (12 for
+# SC–DC) and Λp, B ≥ ×0.25, 96 candidates found no SC–DC point with 45° on all 64 plants.
 base: [../tapmp_sim.yaml, ../laws/sc_dc.yaml]
 law: sc_dc
 gains:
-  sc_dc: {lambda_p: [0.25, 16.0], lambda_v: [0.25, 16.0], B: [0.05, 20.0], D: [0.05, 4.0]}
-  apd_dc: {kp: [0.25, 16.0], kv: [0.25, 16.0]}
+  sc_dc: {lambda_p: [0.01, 4.0], lambda_v: [0.5, 8.0], B: [0.01, 10.0], D: [0.02, 2.0]}
+  apd_dc: {kp: [0.05, 4.0], kv: [0.5, 8.0]}
   pd: {kp: [0.25, 16.0], kd: [0.25, 16.0]}
   spd: {kp: [0.25, 16.0], kd: [0.25, 16.0], beta: [0.1, 10.0]}
-per_joint: true
+per_joint: false
 plants:
   design: lhs
   samples: 64
