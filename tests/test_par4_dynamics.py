@@ -42,7 +42,7 @@ def plant(model=None, delay=(0, 0, 0, 0), viscous=0.0, coulomb=0.0, substeps=2):
     m = rig() if model is None else model
     d = m.view.drive
     return pl.plant_params(m, 0.005, substeps, delay, [d.torque_per_volt] * N, [d.torque_limit] * N,
-                           [d.gear_ratio] * N, [viscous] * N, [coulomb] * N, 0.05, dyn.lsb(d), 0.0)
+                           [dyn.torque_ratio(d)] * N, [viscous] * N, [coulomb] * N, 0.05, dyn.lsb(d), 0.0)
 
 
 def state(p, P=P0, Pd=np.zeros(4)):
@@ -87,22 +87,48 @@ def test_joint_mass_matrix_is_the_kinetic_energy_and_positive_definite():
     np.testing.assert_allclose(0.5 * qd @ M @ qd, T, rtol=1e-12)
     np.testing.assert_allclose(M, M.T, atol=1e-15)
     assert np.all(np.linalg.eigvalsh(M) > 0)
-    np.testing.assert_array_equal(dyn.command_mass_matrix(rig(), P0), M / (25 * 0.475))   # V·s²/rad
+    np.testing.assert_array_equal(dyn.command_mass_matrix(rig(), P0), M / (0.94 * 25 * 0.475))   # V·s²/rad
 
 
-def test_task_space_accel_satisfies_the_joint_space_balance():
-    """I q̈ + G_q + Jᵀ (D P̈ + G_D) = τ (virtual work), with q̈ = K P̈ + κ."""
+def lagrangian(m, P, Pd):
+    """L = T − V from the model's energy (T + V): V = energy at rest, T = the rest."""
+    V = dyn.energy(m, P, np.zeros(4))
+    return dyn.energy(m, P, Pd) - 2.0 * V
+
+
+def momentum(m, P, Pd, eps=1e-3):
+    """∂L/∂Ṗ by central differences (exact up to rounding: L is quadratic in Ṗ)."""
+    e = np.eye(4) * eps
+    return np.array([(lagrangian(m, P, Pd + e[j]) - lagrangian(m, P, Pd - e[j])) / (2 * eps) for j in range(4)])
+
+
+def test_task_space_accel_satisfies_lagranges_equations_by_finite_differences():
+    """d/dt ∂L/∂Ṗ − ∂L/∂P = Kᵀ τ (τ·q̇ = (Kᵀτ)·Ṗ) with the simulated P̈: the two-bar plate's D(θ), its m_B h θ̇²
+    term, the arms' I κ and gravity, all against finite differences of the Lagrangian (θ = 0.1, θ̇ = 1)."""
     m = rig()
     tau = np.array([0.5, -1.0, 2.0, 0.3])
     Pdd = accel(m, P0, PD0, tau)
-    q, A, b, K, _, kappa = dyn._terms(m, P0, PD0)
-    qdd = K @ Pdd + kappa
-    b_ = m.view.body
-    GD = np.array([0.0, 0.0, dyn.platform_mass(b_) * b_.g, 0.0])
-    J = -np.linalg.solve(A, np.diag(b))
-    lhs = dyn.joint_inertia(m.view) * qdd - dyn.gravity_moment(m.view) * np.cos(q) + J.T @ (
-        dyn.plate_matrix(m) @ Pdd + GD)
-    np.testing.assert_allclose(lhs, tau, atol=1e-12)
+    h = 1e-5
+    dp = (momentum(m, P0 + h * PD0, PD0 + h * Pdd) - momentum(m, P0 - h * PD0, PD0 - h * Pdd)) / (2 * h)
+    e = np.eye(4) * 1e-6
+    dL = np.array([(lagrangian(m, P0 + e[j], PD0) - lagrangian(m, P0 - e[j], PD0)) / 2e-6 for j in range(4)])
+    _, _, _, K, _, _ = dyn._terms(m, P0, PD0)
+    np.testing.assert_allclose(dp - dL, K.T @ tau, rtol=1e-6, atol=1e-6)
+
+
+def test_the_two_bars_couple_theta_with_the_plane_by_m_b_h():
+    """D(θ)'s off-diagonal is m_B h (−cos θ, −sin θ), its θθ entry I_θ + m_B h², with m_B = 0.4 of the plate and
+    the two forearm ends of arms 1–2."""
+    m = rig()
+    bd = m.view.body
+    mB = 0.4 * 0.8 + 2 * 0.5 * 0.2
+    assert dyn.bar_b_mass(bd) == pytest.approx(mB)
+    D = dyn.plate_matrix(m, P0)
+    h = 0.08
+    np.testing.assert_allclose(D[:3, 3], mB * h * np.array([-np.cos(0.1), -np.sin(0.1), 0.0]), rtol=1e-14)
+    np.testing.assert_allclose(D, D.T, rtol=0, atol=0)
+    assert D[3, 3] == pytest.approx(1e-3 + mB * h * h)
+    np.testing.assert_allclose(np.diag(D)[:3], dyn.platform_mass(bd))
 
 
 def test_gravity_holding_torque_keeps_the_robot_still():
@@ -111,7 +137,7 @@ def test_gravity_holding_torque_keeps_the_robot_still():
     q, A, b, _, _, _ = dyn._terms(m, P)
     J = -np.linalg.solve(A, np.diag(b))
     b_ = m.view.body
-    hold = -dyn.gravity_moment(m.view) * np.cos(q) + J.T @ [0, 0, dyn.platform_mass(b_) * b_.g, 0]
+    hold = -dyn.gravity_moment(m.view) * np.cos(q) + J.T @ [0, 0, dyn.platform_mass(b_) * b_.g, 0]   # at rest: c_D = 0
     np.testing.assert_allclose(accel(m, P, np.zeros(4), hold), 0.0, atol=1e-12)
     np.testing.assert_allclose(hold, hold[0])           # the symmetric centre: the same torque on every arm
     assert hold[0] < 0                                  # lifting (q > 0 points down)
@@ -130,10 +156,13 @@ def test_drive_converts_volts_to_arm_torque_and_counts_to_radians():
     setup = plant_from(load_param_files([CONFIG / 'par4_sim.yaml'])['plant'])
     p = setup.params.view
     torque = [amplifier(u, i, p) for i, u in enumerate([1.0, -2.0, 8.0, 20.0])]
-    np.testing.assert_allclose(torque, [25 * 0.475, -25 * 0.95, 25 * 3.8, 25 * 3.8])   # ±8 V = 3.8 N·m at the motor
+    eta_n = 0.94 * 25                                  # τ = η n τ_m
+    np.testing.assert_allclose(torque, [eta_n * 0.475, -eta_n * 0.95, eta_n * 3.8, eta_n * 3.8])   # ±8 V = 3.8 N·m
     assert p.lsb == 2 * np.pi / (16000 * 25)
     assert np.isclose(dyn.reflected_inertia(p.body.drive), 625 * (0.371e-4 + 0.06e-4))
-    assert setup.effort_limit == [95.0] * 4
+    np.testing.assert_allclose(setup.effort_limit, [0.94 * 25 * 3.8] * 4)
+    np.testing.assert_array_equal(p.viscous, [625 * 8e-5] * 4)        # the drive train's friction, at the arm
+    np.testing.assert_array_equal(p.coulomb, [25 * 0.04] * 4)
 
 
 def test_encoder_reads_whole_motor_counts_through_the_gear():

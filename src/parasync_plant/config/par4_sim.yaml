@@ -34,9 +34,10 @@ plant:
   ros__parameters:
     # body.* and drive.*: the robot's own numbers (assumed, 001 gives none), one source for the plant and the
     # controller's model: parasync_core/platforms/par4/dynamics.py BODY, DRIVE_TRAIN (README "The 4-DOF robot":
-    # 0.7 kg upper arms, 0.2 kg forearm pairs, 0.8 kg plate; MR-JE-40A in torque mode, HG-KN43, 1:25 gear).
-    viscous: [6.0, 6.0, 6.0, 6.0]     # N·m·s/rad at the arm, gear + motor (keeps SPD–TDE stable: README "Hazard")
-    coulomb: [1.0, 1.0, 1.0, 1.0]     # N·m at the arm (gear no-load torque 0.04 N·m × 25)
+    # 0.7 kg upper arms, 0.2 kg forearm pairs, a 0.8 kg two-bar plate; MR-JE-40A in torque mode, HG-KN43, 1:25
+    # planetary gear with η = 0.94).
+    # viscous, coulomb: the drive train's friction at the arm (dynamics.py MOTOR_FRICTION through the gear:
+    # 0.05 N·m·s/rad, 1 N·m), the platform's defaults; set them here only to change the rig
     coulomb_velocity: 0.05        # rad/s, smooth sign tanh(q̇ / v_s)
     command_delay: [0, 0, 0, 0]   # ticks; [0, 0, 1, 1] adds the CAN hop to the slave board's joints 3–4
     substeps: 2                   # RK4 steps per servo period

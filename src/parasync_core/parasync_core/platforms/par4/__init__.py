@@ -32,7 +32,8 @@ PLATFORM = Platform(
              'dynamics_compensation': dynamics.dynamics_compensation},
     workspace=dynamics.WORKSPACE,
     shared=params.SHARED, plant=params.PLANT, controller=params.CONTROLLER, trajectory=params.TRAJECTORY,
-    defaults={'servo_period': 0.005, 'substeps': 2, 'coulomb_velocity': 0.05, 'chunk_points': 200},
+    defaults={'servo_period': 0.005, 'substeps': 2, 'coulomb_velocity': 0.05, 'chunk_points': 200,
+              **dict(zip(('coulomb', 'viscous'), dynamics.arm_friction()))},    # the drive train's, at the arm
     plant_body=params.plant_body, path=params.path_from, geometry=params.geometry_from, model=params.model_from,
     command_mass_matrix=params.command_mass_matrix, check_path=params.check_path, check_poses=params.check_poses,
     run_info=run_info, report=report, task_errors=None, stats=('rmse',),      # 001 Tables 3–8: RMSE only

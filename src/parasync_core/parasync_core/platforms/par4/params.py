@@ -34,30 +34,38 @@ BODY_MEANING = {
     'arm_inertia': ('kg·m²', 'upper-arm inertia about the motor axis (without motor and gear)'),
     'forearm_mass': ('kg', 'forearm pair mass per chain'),
     'elbow_fraction': ('1', 'share of the forearm mass lumped at the elbow (the rest at the platform)'),
-    'plate_mass': ('kg', 'travelling plate mass'),
-    'plate_inertia': ('kg·m²', 'travelling plate inertia for θ'),
+    'plate_mass': ('kg', 'travelling plate mass (its two bars and the end effector)'),
+    'bar_fraction': ('1', 'share of the plate mass on bar B (arms 1–2, moved by θ; the rest on the bar of P)'),
+    'plate_inertia': ('kg·m²', 'inertia of the parallelogram links for θ'),
     'payload': ('kg', 'payload at the platform (001 case 2: 2)'),
     'g': ('m/s²', 'gravity'),
 }
 DRIVE_MEANING = {
-    'gear_ratio': ('1', 'gear ratio n (001: 25; arm torque = n · motor torque, arm angle = motor angle / n)', True),
+    'gear_ratio': ('1', 'gear ratio n (001: 25; arm torque = η n · motor torque, arm angle = motor angle / n)',
+                   True),
     'rotor_inertia': ('kg·m²', 'motor rotor inertia (HG-KN43: 0.371e-4)', False),
     'gear_inertia': ('kg·m²', 'gear inertia at its input', False),
     'torque_per_volt': ('N·m/V', 'amplifier: motor torque per volt of analog input (MR-JE torque mode)', True),
     'torque_limit': ('N·m', 'amplifier saturation, motor torque', True),
     'counts_per_rev': ('1/rev', 'encoder counts per motor revolution', True),
+    'efficiency': ('1', 'gear efficiency η (2-stage planetary), in both directions of the power flow', True),
+    'rated_torque': ('N·m', 'motor rated (continuous) torque (HG-KN43: 1.3), for the report', True),
+    'rated_speed': ('r/min', 'motor rated speed (HG-KN43: 3000), for the report', True),
+    'max_speed': ('r/min', 'motor maximum speed (HG-KN43: 6000), for the report', True),
 }
+#: parameters that are fractions (0 … 1)
+FRACTIONS = ('elbow_fraction', 'bar_fraction', 'efficiency')
 
 
 def _body(prefix: str, whose: str) -> list[Param]:
     return [Param(f'{prefix}.{k}', 'double', dyn.BODY[k], unit, f'Par4 {whose} {meaning}', low=0.0,
-                  high=1.0 if k == 'elbow_fraction' else math.inf)
+                  high=1.0 if k in FRACTIONS else math.inf)
             for k, (unit, meaning) in BODY_MEANING.items()]
 
 
 def _drive(prefix: str, whose: str) -> list[Param]:
     return [Param(f'{prefix}.{k}', 'double', dyn.DRIVE_TRAIN[k], unit, f'Par4 {whose} {meaning}', low=0.0,
-                  open_low=positive)
+                  open_low=positive, high=1.0 if k in FRACTIONS else math.inf)
             for k, (unit, meaning, positive) in DRIVE_MEANING.items()]
 
 
@@ -88,19 +96,20 @@ def geometry_struct(r: Reader) -> Struct:
 
 
 def body_from(r: Reader, prefix: str) -> Struct:
-    return dyn.body(*(r(f'{prefix}.{k}') for k in BODY_MEANING))
+    return dyn.body(**{k: r(f'{prefix}.{k}') for k in BODY_MEANING})
 
 
 def drive_from(r: Reader, prefix: str) -> Struct:
-    return dyn.drive_train(*(r(f'{prefix}.{k}') for k in DRIVE_MEANING))
+    return dyn.drive_train(**{k: r(f'{prefix}.{k}') for k in DRIVE_MEANING})
 
 
 def plant_body(r: Reader) -> tuple:
-    """(the rig :func:`.dynamics.model`, amplifier gain k_V, limit τ_max [at the motor], gear ratio n, encoder LSB
-    2π / (cpr · n) [rad at the arm]), the drive values the same on the four joints."""
+    """(the rig :func:`.dynamics.model`, amplifier gain k_V, limit τ_max [at the motor], torque ratio η n of the
+    gear (:func:`.dynamics.torque_ratio`), encoder LSB 2π / (cpr · n) [rad at the arm]), the drive values the same
+    on the four joints."""
     rig = dyn.model(geometry_struct(r), body_from(r, 'body'), drive_from(r, 'drive'))
     dr = rig.view.drive
-    return rig, (dr.torque_per_volt,) * N, (dr.torque_limit,) * N, (dr.gear_ratio,) * N, dyn.lsb(dr)
+    return rig, (dr.torque_per_volt,) * N, (dr.torque_limit,) * N, (dyn.torque_ratio(dr),) * N, dyn.lsb(dr)
 
 
 def path_from(r: Reader) -> Circle:
@@ -144,5 +153,5 @@ def check_path(r: Reader, path_: Circle) -> None:
 
 
 def command_mass_matrix(model: Struct, x: np.ndarray) -> np.ndarray:
-    """M(q) / (n k_V) at pose x [V·s²/rad] (001 eq. 25's M in command units; :func:`.dynamics.command_mass_matrix`)."""
+    """M(q) / (η n k_V) at pose x [V·s²/rad] (001 eq. 25's M in command units; :func:`.dynamics.command_mass_matrix`)."""
     return dyn.command_mass_matrix(model, x)
