@@ -44,7 +44,7 @@ def test_pd_two_ticks():
 
 def test_spd_couples_adjacent_joints_in_the_ring():
     c = controller('spd')
-    beta = 0.2                                                   # Remark 3's choice (config)
+    beta = 0.4                                                   # Remark 3's choice (config)
     e = np.array([2e-3, -1e-3, 5e-4, 3e-3])
     es = np.array([e[0] - e[1], e[1] - e[2], e[2] - e[3], e[3] - e[0]])       # eq. 11, joint 4 back to joint 1
     np.testing.assert_allclose(T @ e, es)
@@ -54,7 +54,7 @@ def test_spd_couples_adjacent_joints_in_the_ring():
 
 def test_spd_tde_three_ticks_with_previous_command_and_backward_acceleration():
     c = controller('spd_tde')
-    M, kp, kd, beta = 0.0006, np.array([4200, 4200, 4150, 4100.0]), np.array([400, 400, 395, 390.0]), 0.15
+    M, kp, kd, beta = 0.0048, np.array([525, 525, 518.75, 512.5]), np.array([50, 50, 49.375, 48.75]), 0.15
     S = np.eye(4) + beta * T                                     # eq. 14
     qd_ref, qdd_ref = np.array([0.01, 0.0, -0.02, 0.005]), np.array([0.1, -0.05, 0.0, 0.02])
     e0 = np.array([2e-3, -1e-3, 5e-4, 3e-3])
@@ -79,7 +79,7 @@ def test_tde_sees_the_command_clipped_at_the_amplifier_input_range():
 
 def test_eq_25_holds_for_table_2_and_refuses_a_bad_m_bar(tmp_path):
     cfg = load_run([BASE, str(CONFIG / 'laws' / 'spd_tde.yaml')])
-    assert 0.9 < cfg.controller.tde_condition < 1.0          # Table 2's M̄ = 0.0006 V·s²/rad: holds
+    assert 0.75 < cfg.controller.tde_condition < 0.8         # M̄ = 0.0048 V·s²/rad (Table 2's × 8): holds
     bad = tmp_path / 'bad.yaml'
     bad.write_text('controller: {ros__parameters: {law: spd_tde, gains: {spd_tde: {M_bar: [0.05, 0.05, 0.05, 0.05]}}}}\n')
     with pytest.raises(ConfigError) as exc:

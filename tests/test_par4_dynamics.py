@@ -255,10 +255,10 @@ def test_compensation_warm_start_and_unreachable_readings():
 
 
 def test_tde_condition_of_the_configured_model_is_below_one():
-    """001 eq. 25 with Table 2's M̄ and the nominal model of par4_sim.yaml (README: 0.98)."""
+    """001 eq. 25 with the configured M̄ and the nominal model of par4_sim.yaml (README: 0.77)."""
     cfg = load_run([CONFIG / 'par4_sim.yaml', CONFIG / 'laws' / 'spd_tde.yaml'])
-    assert 0.95 < cfg.controller.tde_condition < 1.0
-    worst = max(tde_condition(PLATFORM.command_mass_matrix(cfg.controller.model, x), [0.0006] * 4)
+    assert 0.75 < cfg.controller.tde_condition < 0.8
+    worst = max(tde_condition(PLATFORM.command_mass_matrix(cfg.controller.model, x), [0.0048] * 4)
                 for x in PLATFORM.check_poses(cfg.plant.trajectory))
     assert worst == cfg.controller.tde_condition
 

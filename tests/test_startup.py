@@ -101,13 +101,14 @@ def test_par4_spd_tde_starts_with_the_nominal_models_command_as_its_tau_history(
     e = ts.q_ref[0] - q0
     ed = qd - (q0 - np.array([reading_before(*v, 0.005) for v in zip(q0, qd, qdd)])) / 0.005
     S = np.eye(4) + 0.15 * np.array([[1, -1, 0, 0], [0, 1, -1, 0], [0, 0, 1, -1], [-1, 0, 0, 1.0]])   # β* (eq. 13)
-    M_bar, kp, kd = 0.0006, np.array([4200, 4200, 4150, 4100.0]), np.array([400, 400, 395, 390.0])
+    M_bar, kp, kd = 0.0048, np.array([525, 525, 518.75, 512.5]), np.array([50, 50, 49.375, 48.75])
     feedback = M_bar * (kp * (S @ e) + kd * (S @ ed))
     apd = load_run(PAR4 + [str(CONFIG / 'laws' / 'apd_dc.yaml')]).controller
     model = Controller(apd, 'numpy')
     model.step(q0, Reference(ts.q_ref[0], qd, qdd, ts.x_ref[0], ts.xd_ref[0], ts.xdd_ref[0]), 0.005)
     np.testing.assert_allclose(ts.command[0], feedback + model.state.comp, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(ts.command[0], ts.command[1], atol=0.03)     # no jump from 0 to the steady τ
+    np.testing.assert_allclose(ts.command[0], ts.command[1], atol=0.05)     # no jump from 0 to the steady τ (the
+    # friction the nominal model lacks, 1 N·m = 0.09 V, is picked up from tick 1 on)
     at_rest = runner.run(load_run(files + [overlay(tmp_path, 'rest', {'/**': {'start': 'at_rest'}})]), 'numpy')
     assert np.max(np.abs(at_rest.command[0])) < 0.5 * np.min(np.abs(model.state.comp))   # N̂(0) = 0: no gravity
 

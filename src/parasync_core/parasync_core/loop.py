@@ -24,6 +24,7 @@ arithmetic, so their last bits may differ between CPUs.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 from typing import Callable
 
@@ -81,13 +82,31 @@ class Loop:
         return np.block([[P.A + P.B @ K.D @ P.C, P.B @ K.C], [K.B @ P.C, K.A]])
 
     @property
-    def spectral_radius(self) -> float:
-        """Largest |eigenvalue| of the closed loop's modes, the halves' hidden modes left out (:func:`hidden_modes`;
-        e.g. ∫ of the sum of a ring's coupling errors: no reading moves it, it stays at 1): < 1 is stable."""
+    def modes(self) -> np.ndarray:
+        """The closed loop's eigenvalues z, the halves' hidden modes left out (:func:`hidden_modes`; e.g. ∫ of the
+        sum of a ring's coupling errors: no reading moves it, it stays at 1)."""
         ev = list(np.linalg.eigvals(self.closed_loop))
         for lam in hidden_modes(self.plant) + hidden_modes(self.controller):
             ev.pop(int(np.argmin([abs(e - lam) for e in ev])))
-        return float(max(abs(e) for e in ev)) if ev else 0.0
+        return np.array(ev, dtype=complex)
+
+    @property
+    def spectral_radius(self) -> float:
+        """Largest |z| of the closed loop's :attr:`modes`: < 1 is stable."""
+        ev = self.modes
+        return float(np.max(np.abs(ev))) if len(ev) else 0.0
+
+    def least_damped(self) -> tuple[float, float]:
+        """(ζ, f [Hz]) of the least-damped oscillatory mode: s = ln(z) / Ts, ζ = −Re s / |s|, f = |Im s| / 2π
+        (modes with Im z ≠ 0 only; (inf, nan) without any). ζ < 0: a growing oscillation."""
+        z = self.modes
+        z = z[np.abs(z.imag) > 1e-12]
+        if not len(z):
+            return math.inf, math.nan
+        s = np.log(z) / self.servo_period
+        zeta = -s.real / np.abs(s)
+        k = int(np.argmin(zeta))
+        return float(zeta[k]), float(abs(s[k].imag) / (2 * math.pi))
 
     def return_ratio(self, hz: np.ndarray) -> np.ndarray:
         """T(e^{jωTs}) = K P at the actuators, (len(hz), n, n)."""

@@ -66,12 +66,13 @@ controller:
       spd:                        # Table 2's SPD row is empty: K_P2 = K_P1, K_D2 = K_D1, β₂ by Remark 3 (README)
         kp: [55.0, 55.0, 53.5, 40.0]
         kd: [0.5, 0.5, 0.45, 0.25]
-        beta: [0.2, 0.2, 0.2, 0.2]
-      spd_tde:
-        kp_star: [4200.0, 4200.0, 4150.0, 4100.0]   # K_P* [1/s²]
-        kd_star: [400.0, 400.0, 395.0, 390.0]       # K_D* [1/s]
+        beta: [0.4, 0.4, 0.4, 0.4]
+      spd_tde:                    # Table 2 with M̄ × 8 and K_P*, K_D* ÷ 8: the same M̄ K_P*, M̄ K_D*, more damping
+        kp_star: [525.0, 525.0, 518.75, 512.5]      # K_P* [1/s²] (Table 2: 4200, 4200, 4150, 4100)
+        kd_star: [50.0, 50.0, 49.375, 48.75]        # K_D* [1/s] (Table 2: 400, 400, 395, 390)
         beta_star: [0.15, 0.15, 0.15, 0.15]         # β*
-        M_bar: [0.0006, 0.0006, 0.0006, 0.0006]     # M̄ [V·s²/rad]; L = Ts = 0.005 s
+        M_bar: [0.0048, 0.0048, 0.0048, 0.0048]     # M̄ [V·s²/rad] (Table 2: 0.0006, unstable: README "Hazard");
+                                                    # L = Ts = 0.005 s; as printed: config/par4/spd_tde_printed.yaml
       # 000's laws on the Par4 (README "Every controller on both platforms"), dynamics compensation from model.*:
       apd_dc: {kp: [55.0, 55.0, 53.5, 40.0], kv: [0.5, 0.5, 0.45, 0.25], K_T1: [1.0, 1.0, 1.0, 1.0]}   # PD + model
       sc_dc:                      # Λv D = K_P1 (PD's stiffness), Λv = K_D1; Λp, B by trial
