@@ -104,3 +104,18 @@ def test_printed_spd_tde_diverges_with_the_payload_and_the_report_says_so(overla
     assert h['diverged'] and h['saturation_total'] > 0.1 and 'fatal_following_error' in h['trips']
     md = report.write_report([bag], tmp_path / 'rep', figures=False)['report'].read_text(encoding='utf-8')
     assert '| case2 | SPD–TDE | **YES** |' in md and 'fatal_following_error' in md
+
+
+def test_drive_usage_is_the_motor_torque_against_its_ratings(runs, tmp_path):
+    """RMS motor torque τ / (η n) against the HG-KN43's rated 1.3 N·m, motor speed against 3000 r/min, recomputed
+    here from the run; the report's drive table has every run."""
+    for key, run in runs.items():
+        d, ts = run['drive'], run['timeseries']
+        tau_m = ts.applied / (0.94 * 25)
+        np.testing.assert_allclose(d['rms_of_rated'], np.sqrt(np.mean(tau_m ** 2, axis=0)) / 1.3, rtol=1e-12)
+        speed = np.abs(np.diff(ts.q_meas, axis=0)).max(axis=0) / 0.005 * 25 * 60 / (2 * np.pi)
+        np.testing.assert_allclose(d['peak_speed'], speed, rtol=1e-12)
+        assert 0.01 < max(d['rms_of_rated']) < 0.5 and max(d['peak_speed']) < 3000.0, (key, d)
+        assert max(d['peak_torque']) < 3.8
+    md = report.write_report(list(runs.values()), tmp_path, figures=False)['report'].read_text(encoding='utf-8')
+    assert '## Drive usage' in md and md.count('| case') >= 2 * len(runs)

@@ -356,6 +356,8 @@ def analyse_timeseries(ts: TimeSeries, series: bool = False) -> dict:
     health = metrics.health(err.tracking, ts.command, ts.meta.get('command_limit'),
                             platform(ts.meta.get('platform')).divergence)
     health['trips'] = [e.get('reason') for e in events if e.get('event') == 'amplifiers_disabled']
+    usage = platform(ts.meta.get('platform')).drive_usage
+    out['drive'] = None if usage is None else usage(ts.applied, ts.q_meas, Ts, ts.meta.get('rig') or {})
     out.update({'platform': platform_of(ts), 'scenario': ts.meta.get('scenario', ''), 'health': health})
     out.update({'law': ts.meta.get('law', 'unknown'), 'ticks': int(len(ts.t)), 'duration': len(ts.t) * Ts,
                 'servo_period': Ts, 'path': ts.meta.get('path'), 'truncated': ts.meta.get('truncated', False),

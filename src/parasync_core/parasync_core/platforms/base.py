@@ -55,6 +55,7 @@ class Platform:
     report: Any = None                             # the report layout of the platform's paper (or None)
     stats: tuple[str, ...] = ('std', 'mae', 'rmse')   # the error statistics its paper reports
     law_units: Callable | None = None              # Reader → the LawUnits its gains are written in (None: SI)
+    drive_usage: Callable | None = None            # (applied, q_meas, Ts, rig info) → the drives' load (JSON), or None
     extra: dict = field(default_factory=dict)
 
     @property

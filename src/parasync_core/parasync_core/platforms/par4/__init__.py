@@ -15,8 +15,12 @@ from . import dynamics, kinematics, params, report, trajectory
 
 def run_info(body) -> dict:
     """What the analysis needs of the rig (``body``: the plant's, :func:`.dynamics.model`): the active-arm length
-    of its true geometry."""
-    return {'L1': float(body.geometry.L1)}
+    of its true geometry and the drive's ratings (:func:`.report.drive_usage`)."""
+    dr = body.drive
+    return {'L1': float(body.geometry.L1), 'gear_ratio': float(dr.gear_ratio),
+            'torque_ratio': float(dynamics.torque_ratio(dr)), 'rated_torque': float(dr.rated_torque),
+            'torque_limit': float(dr.torque_limit), 'rated_speed': float(dr.rated_speed),
+            'max_speed': float(dr.max_speed)}
 
 
 PLATFORM = Platform(
@@ -37,4 +41,5 @@ PLATFORM = Platform(
     plant_body=params.plant_body, path=params.path_from, geometry=params.geometry_from, model=params.model_from,
     command_mass_matrix=params.command_mass_matrix, check_path=params.check_path, check_poses=params.check_poses,
     run_info=run_info, report=report, task_errors=None, stats=('rmse',),      # 001 Tables 3–8: RMSE only
+    drive_usage=report.drive_usage,
 )

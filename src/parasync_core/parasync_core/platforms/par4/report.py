@@ -7,7 +7,8 @@ report.md       per case (the run's ``scenario``): tracking-error RMSE per joint
                 synchronization-error RMSE per adjacent pair 1-2, 2-3, 3-4, 4-1 (Tables 4, 6, 8), in degrees,
                 rows PD, SPD, SPD–TDE (then any other law), the paper's value in brackets; a health table
                 (divergence, largest error, command saturation, cabinet trips) so an unstable run is never
-                silent; the runs' provenance and cabinet events
+                silent; the drives' load (:func:`drive_usage`: RMS motor torque against the rated torque, peak
+                torque and speed against the limits); the runs' provenance and cabinet events
 summary.json    every RMSE in rad and degrees (from the encoders, as 001's experiment; of the true state too where
                 the runs have it), the paper's values, health, provenance
 summary.csv     the same, one value per row
@@ -52,7 +53,46 @@ PAPER = {('case1', 'tracking'): {'pd': [0.2493, 0.2590, 0.2393, 0.2357], 'spd': 
          ('case3', 'tracking'): _T5, ('case3', 'synchronization'): _T6}
 #: the keys of a run in summary.json
 RUN_KEYS = ('law', 'scenario', 'path', 'ticks', 'duration', 'servo_period', 'truncated', 'warnings', 'health',
-            'cabinet_events')
+            'drive', 'cabinet_events')
+
+
+def drive_usage(applied: np.ndarray, q_meas: np.ndarray, Ts: float, rig: dict) -> dict | None:
+    """How hard a run drove the motors: motor torque τ_m = τ / (η n) from the applied arm torques ``applied``
+    [N·m], its RMS over the run (the continuous, thermal load) as a share of the rated torque, its peak; the motor
+    speed n |Δq| / Ts from the encoder readings [r/min], its peak. None for a rig that does not state its drive."""
+    if 'torque_ratio' not in rig:
+        return None
+    tau = np.asarray(applied, dtype=float) / rig['torque_ratio']
+    with np.errstate(invalid='ignore'):
+        rms = np.sqrt(np.nanmean(tau * tau, axis=0))
+        speed = np.abs(np.diff(np.asarray(q_meas, dtype=float), axis=0)) / Ts * rig['gear_ratio'] * 60.0 / (2 * math.pi)
+        peak_speed = np.nanmax(speed, axis=0) if len(speed) else np.zeros(tau.shape[1])
+    return {'rms_torque': rms.tolist(), 'rms_of_rated': (rms / rig['rated_torque']).tolist(),
+            'peak_torque': np.nanmax(np.abs(tau), axis=0).tolist(), 'peak_speed': peak_speed.tolist(),
+            'rated_torque': rig['rated_torque'], 'torque_limit': rig['torque_limit'],
+            'rated_speed': rig['rated_speed'], 'max_speed': rig['max_speed']}
+
+
+def drive_markdown(cases: dict[str, list[Run]]) -> list[str]:
+    """'## Drive usage': per run and joint the RMS motor torque [% of rated], the peak torque [N·m] and the peak
+    motor speed [r/min]; [] when no run states its drive."""
+    rows, d = [], None
+    for case, rs in cases.items():
+        for r in rs:
+            d = r.summary.get('drive') or d
+            u = r.summary.get('drive')
+            if u:
+                rows.append([case, label(r), *(f'{100 * v:.1f}' for v in u['rms_of_rated']),
+                             f"{max(u['peak_torque']):.2f}", f"{max(u['peak_speed']):.0f}"])
+    if not rows:
+        return []
+    head = ['Case', 'Controller', *(f'RMS τ_m {j} [%]' for j in range(1, len(rows[0]) - 3)), 'peak τ_m [N·m]',
+            'peak speed [r/min]']
+    return ['## Drive usage', '', f"Motor torque τ_m = τ / (η n) from the applied torque: its RMS over the run against "
+            f"the rated {d['rated_torque']:g} N·m (continuous duty needs ≤ 100 %), its peak against the maximum "
+            f"{d['torque_limit']:g} N·m; the motor speed from the encoders against the rated {d['rated_speed']:g} and "
+            f"maximum {d['max_speed']:g} r/min.", '',
+            *reporting.md_table(head, rows, 'll' + 'r' * (len(head) - 2)), '']
 
 
 def label(r: Run) -> str:
@@ -182,7 +222,7 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
           '4-1 (001 eq. 11). RMSE as 001 eq. 39 over the whole run. ' + reporting.basis_sentence('encoders')
           + ' (001\'s Tables 3–8 are its experiments.) Tables 7–8 of 001 repeat Tables 5–6 (a copy error in the '
           'paper); they are quoted as printed.', '', md_tables, *true_markdown(cases), '## Health of the runs', '',
-          reporting.health_note(platform, '°'), '', health_markdown(cases),
+          reporting.health_note(platform, '°'), '', health_markdown(cases), *drive_markdown(cases),
           *reporting.runs_markdown(keyed(lambda r: r.summary), ('Case', 'Controller'))]
     md += reporting.servo_markdown(keyed(lambda r: r.summary.get('servo')), ('Case', 'Controller'),
                                    reporting.SERVO_COLUMNS[:-1])
