@@ -1,7 +1,8 @@
 # Robust tuning on the Par4 (001 case study 1: 40 s circle at 200 Hz), the same budget, plants and constraints for
 # every law:  parasync-tune config/tuning/par4.yaml --law spd_tde -o bags/tune_spd_tde
-# Plants: arm and plate masses ±5 %, viscous and Coulomb friction ×0.5–2, 0–1 ticks of command delay (the CAN hop),
-# other encoder-noise seeds (a Latin hypercube of 64). Ripple: the tick-to-tick change of the joint torque [N·m].
+# Plants: arm and plate masses ±5 %, the drive train's viscous and Coulomb friction ×0.5–2 (0.025–0.1 N·m·s/rad,
+# 0.5–2 N·m at the arm), gear efficiency 0.90–0.96, 0–1 ticks of command delay (the CAN hop), other encoder-noise
+# seeds (a Latin hypercube of 64). Ripple: the tick-to-tick change of the joint torque [N·m].
 base: [../par4_sim.yaml, ../laws/spd_tde.yaml]
 law: spd_tde
 gains:
@@ -18,6 +19,7 @@ plants:
     plant.body.plate_mass: {range: [0.95, 1.05], scale: true}
     plant.viscous: {range: [0.5, 2.0], scale: true, log: true}
     plant.coulomb: {range: [0.5, 2.0], scale: true, log: true}
+    plant.drive.efficiency: {range: [0.90, 0.96]}
     plant.command_delay: {values: [0, 1]}
     plant.seed: {range: [1, 1000000]}
 objective:
