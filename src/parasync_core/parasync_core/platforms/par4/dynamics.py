@@ -8,7 +8,8 @@ bars of a Par4 plate (:mod:`.kinematics`): bar A carries P and the ball pairs of
 1–2 and sits at P + h o(θ), o(θ) = (−sin θ, cos θ, 0); both translate, the parallelogram links turn with θ.
 Kinetic and potential energy (Z up, q below the horizontal):
 
-    T = ½ q̇ᵀ I q̇ + ½ m_A |Ṗ|² + ½ m_B |Ṗ + h θ̇ e|² + ½ I_θ θ̇² = ½ q̇ᵀ I q̇ + ½ Ṗᵀ D(θ) Ṗ,   e = do/dθ = (−cos θ, −sin θ, 0)
+    T = ½ q̇ᵀ I q̇ + ½ m_A |Ṗ|² + ½ m_B |Ṗ + h θ̇ e|² + ½ I_θ θ̇² = ½ q̇ᵀ I q̇ + ½ Ṗᵀ D(θ) Ṗ
+    e = do/dθ = (−cos θ, −sin θ, 0)
     I = diag(Iᵢ),  Iᵢ = I_arm + m_e L1² + n² (J_rotor + J_gear)
     D(θ) = [[m_P 1₃, m_B h e], [m_B h eᵀ, I_θ + m_B h²]]
     V = Σᵢ −(m_a l_a + m_e L1) g sin qᵢ + m_P g Z
@@ -217,7 +218,7 @@ def derivative(ps, p, y, out) -> None:
     :func:`parasync_core.sim.actuation.friction`, plus the braking damping), q̇ = K Ṗ. ``p.body``: the rig
     (:func:`model`). A NaN state gives a NaN derivative (nothing raises)."""
     m, ws = p.body, ps.ws
-    g, bd = m.geometry, m.body
+    g = m.geometry
     A, b, K, q, qd, kappa, M, rhs = ws[0:16], ws[16:20], ws[20:36], ws[36:40], ws[40:44], ws[44:48], ws[48:64], \
         ws[64:68]
     P, Pd = y[0:4], y[4:8]
@@ -266,7 +267,7 @@ def dynamics_compensation(model, cs, q, ref, out) -> None:
     differences out of the feedforward. ``model`` is the controller's nominal robot, not the plant's true one.
     Readings no pose reaches (Newton does not converge) give a NaN compensation and drop the warm start.
     """
-    g, bd, ws, P = model.geometry, model.body, cs.ws, cs.pose
+    g, ws, P = model.geometry, cs.ws, cs.pose
     A, b, K, qk, qd, kappa, M, v = ws[0:16], ws[16:20], ws[20:36], ws[36:40], ws[40:44], ws[44:48], ws[48:64], \
         ws[64:68]
     if cs.counters[1] == 0:

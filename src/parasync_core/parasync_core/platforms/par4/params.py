@@ -153,5 +153,6 @@ def check_path(r: Reader, path_: Circle) -> None:
 
 
 def command_mass_matrix(model: Struct, x: np.ndarray) -> np.ndarray:
-    """M(q) / (η n k_V) at pose x [V·s²/rad] (001 eq. 25's M in command units; :func:`.dynamics.command_mass_matrix`)."""
+    """M(q) / (η n k_V) at pose x [V·s²/rad] (001 eq. 25's M in command units;
+    :func:`.dynamics.command_mass_matrix`)."""
     return dyn.command_mass_matrix(model, x)
