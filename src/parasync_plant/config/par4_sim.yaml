@@ -86,7 +86,7 @@ controller:
         lambda_v: [0.24, 0.24, 0.24, 0.24]
         B: [0.1, 0.1, 0.1, 0.1]
         D: [10.5, 10.5, 10.5, 10.5]
-        M_bar: [0.0006, 0.0006, 0.0006, 0.0006]
+        M_bar: [0.0048, 0.0048, 0.0048, 0.0048]     # SPD–TDE's M̄ (0.0006: case 2 diverges, README "Hazard")
 
 trajectory:
   ros__parameters:
