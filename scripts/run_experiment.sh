@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Run one ParaSync experiment through the ROS 2 node graph and record it to MCAP.
 #
-#   scripts/run_experiment.sh [--bag PATH.mcap] [--overwrite] [--no-analysis] [--keep-going] CONFIG.yaml [...]
+#   scripts/run_experiment.sh [--bag DIR] [--namespace /NS] [--overwrite] [--no-analysis] [--keep-going] CONFIG.yaml ...
+#
+# --namespace puts every node of the cabinet below /NS (its topics, services and /clock: parasync_core/topics.py).
 #
 # Every node gets the same parameter files (later ones override earlier ones). Nodes are started with
 # `ros2 run <pkg> <exe> --ros-args --params-file …` where a ros2 CLI exists, else with the console scripts of
@@ -30,24 +32,28 @@ fi
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
 venv=${PARASYNC_VENV:-$root/.venv}
-usage() { echo "usage: $0 [--bag PATH.mcap] [--overwrite] [--no-analysis] [--keep-going] CONFIG.yaml ..." >&2; exit 2; }
+usage() {
+  echo "usage: $0 [--bag DIR] [--namespace /NS] [--overwrite] [--no-analysis] [--keep-going] CONFIG.yaml ..." >&2
+  exit 2
+}
 
-bag="" overwrite=0 analysis=1 keep_going=0 configs=()
+bag="" namespace="" overwrite=0 analysis=1 keep_going=0 configs=()
 while [ $# -gt 0 ]; do
   case $1 in
     --bag) [ $# -ge 2 ] && [ -n "$2" ] || { echo "[run] --bag needs a path" >&2; usage; }; bag=$2; shift 2 ;;
+    --namespace) [ $# -ge 2 ] || { echo "[run] --namespace needs a value" >&2; usage; }; namespace=$2; shift 2 ;;
     --overwrite) overwrite=1; shift ;;
     --no-analysis) analysis=0; shift ;;
     --keep-going) keep_going=1; shift ;;
-    -h|--help) sed -n 2,16p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,18p "$0"; exit 0 ;;
     -*) echo "[run] unknown option $1" >&2; usage ;;
     *) configs+=("$(realpath -m -- "$1")"); shift ;;
   esac
 done
 [ ${#configs[@]} -gt 0 ] || usage
-[ -n "$bag" ] || bag="$root/bags/$(date +%Y%m%d-%H%M%S)/run.mcap"
-bag=$(realpath -m -- "$bag")
-rundir=$(dirname "$bag"); name=$(basename "$bag" .mcap)
+[ -n "$bag" ] || bag="$root/bags/$(date +%Y%m%d-%H%M%S)/run"
+bag=$(realpath -m -- "$bag"); bag=${bag%.mcap}   # the bag is a rosbag2 folder: <dir>/<name>/<name>_0.mcap
+rundir=$(dirname "$bag"); name=$(basename "$bag")
 logs="$rundir/$name.logs" report="$rundir/$name.report" rec_params="$rundir/$name.recorder.yaml"
 lock="$rundir/.$name.lock"
 . "$root/scripts/ros_env.sh"
@@ -55,8 +61,13 @@ lock="$rundir/.$name.lock"
 # 1. Validate every configuration before starting any node, exactly as `parasync-sim --check` and the nodes do,
 #    and read how to start the graph (graph.deployment, graph.cpu_affinity; README "Speed"); then the bag path.
 deployment="" affinity="" servo_cpus="" other_cpus=""
-read -r deployment affinity servo_cpus other_cpus < <("$venv/bin/python" -c 'import os, sys
+read -r deployment affinity servo_cpus other_cpus < <(PARASYNC_NS=$namespace "$venv/bin/python" -c 'import os, sys
 from parasync_core.params.reader import ConfigError, load_param_files
+from parasync_core.topics import check_namespace
+try:
+    check_namespace(os.environ["PARASYNC_NS"])
+except ValueError as exc:
+    sys.exit(f"[run] --namespace: {exc}")
 from parasync_record.recorder_params import check_run
 from parasync_ros.graph import GraphOptions
 try:
@@ -71,7 +82,10 @@ print(g.deployment, g.cpu_affinity, cpus[0], ",".join(map(str, cpus[1:])) or "-"
 [ -n "$deployment" ] || { echo "[run] configuration refused, nothing started" >&2; exit 2; }
 refuse() { echo "[run] $*; nothing started" >&2; exit 2; }
 mkdir -p -- "$rundir" 2>/dev/null && [ -w "$rundir" ] || refuse "cannot write the bag's directory $rundir"
-[ -d "$bag" ] && refuse "--bag $bag is a directory"
+# a bag folder a run wrote holds its storage file and metadata.yaml only: nothing else is ever removed
+run_bag() {
+  [ -d "$1" ] && [ -z "$(find "$1" -mindepth 1 -maxdepth 1 ! -name metadata.yaml ! -name "${name}_0.mcap")" ]
+}
 room=$("$venv/bin/python" -c 'import sys
 from parasync_record.outputs import OutputError, writable_below
 try:
@@ -92,6 +106,7 @@ trap 'rm -rf -- "$lock"' EXIT
 for f in "$bag" "$logs" "$report" "$rec_params"; do
   [ -e "$f" ] || continue
   [ $overwrite -eq 1 ] || refuse "$f exists (a run never overwrites; --overwrite removes the old run's bag, logs and report)"
+  [ "$f" != "$bag" ] || run_bag "$f" || refuse "$f is not a run's bag folder (--overwrite removes only those)"
   rm -rf -- "$f"
 done
 [ "$affinity" = split ] || other_cpus=-   # split: the lock-step process(es) on one core, the rest elsewhere
@@ -106,7 +121,7 @@ echo "[run] domain $ROS_DOMAIN_ID, $deployment deployment, CPUs $cpus, bag $bag"
 # 2. Start, supervise and end the run (the supervisor keeps this pid: the lock and the domain claim name it and
 #    are released by it). It runs the analysis after a completed run unless --no-analysis.
 args=(--bag "$bag" --logs "$logs" --rec-params "$rec_params" --lock "$lock" --deployment "$deployment"
-      --servo-cpus "$servo_cpus" --other-cpus "$other_cpus")
+      --servo-cpus "$servo_cpus" --other-cpus "$other_cpus" --namespace "$namespace")
 [ $analysis -eq 1 ] && args+=(--report "$report")
 [ $keep_going -eq 1 ] && args+=(--keep-going)
 trap - EXIT

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from parasync_core import metrics
+from parasync_core import bagpaths, metrics
 from parasync_core import topics as tp
 from parasync_core.platforms.tapmp import kinematics as kin
 from parasync_core.timeseries import TimeSeries
@@ -277,7 +277,8 @@ def test_cli_garbage_missing_empty_and_cut_files(bags, tmp_path, capsys):
     empty.write_bytes(b'')
     assert 'empty' in _cli_error([str(empty)], capsys)
     cut = tmp_path / 'cut.mcap'
-    cut.write_bytes(bags[1]['apd_dc'].read_bytes()[:2000])  # recorder killed before the first chunk closed
+    # recorder killed before the first chunk closed
+    cut.write_bytes(bagpaths.storage(bags[1]['apd_dc']).read_bytes()[:2000])
     assert str(cut) in _cli_error([str(cut)], capsys)
     assert not (tmp_path / 'r').exists()
 
@@ -291,21 +292,35 @@ def test_cli_bag_without_joint_states(bags, tmp_path, capsys):
             if topic != tp.JOINT_STATES:
                 bag.write_raw(topic, data, log_ns)
     err = _cli_error([str(path)], capsys)
-    assert str(path) in err and '/joint_states' in err
-    with pytest.raises(analysis.AnalysisError, match='/joint_states'):
+    assert str(path) in err and tp.JOINT_STATES in err
+    with pytest.raises(analysis.AnalysisError, match=tp.JOINT_STATES):
         analysis.load_run(path)
 
 
 # ----------------------------------------------------------------------------------------- reading paths
 
-def _rewrite(src, dst, chunk_size: int, keep=lambda topic: True):
+def _rewrite(src, dst, chunk_size: int, keep=lambda topic: True, namespace: str = ''):
     with BagWriter(dst, chunk_size=chunk_size) as bag:
         for topic, msgtype in tp.TYPES.items():
-            bag.add_topic(topic, msgtype, [profile_of(tp.QOS[topic])])
+            bag.add_topic(topic, msgtype, [profile_of(tp.QOS[topic])], name=tp.resolve(topic, namespace))
         for topic, _, log_ns, data in bag_reader.read_messages(src, decode=False):
             if keep(topic):
                 bag.write_raw(topic, data, log_ns)
     return dst
+
+
+def test_a_namespaced_cabinets_bag_is_analysed_as_its_topics(bags, tmp_path):
+    """A bag of a cabinet under /cab1 (/cab1/joint_states, /cab1/clock, …) gives the very run of the same bag
+    recorded without a namespace; the reader names its topics by the table and knows the namespace."""
+    runs, paths = bags
+    moved = _rewrite(paths['sc_dc'], tmp_path / 'ns', 4096, namespace='/cab1/left')
+    info = bag_reader.inspect(moved)
+    assert (info.recorded[tp.JOINT_STATES], info.recorded[tp.CLOCK]) == ('/cab1/left/joint_states', '/cab1/left/clock')
+    assert info.namespace == '/cab1/left' and bag_reader.inspect(paths['sc_dc']).namespace == ''
+    assert {t: n for t, n in info.counts.items() if n} == bag_reader.inspect(paths['sc_dc']).counts
+    a, b = analysis.load_run(moved), analysis.load_run(paths['sc_dc'])
+    for f in ('t', 'q_meas', 'q_ref', 'x_ref', 'command', 'applied'):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
 
 
 @pytest.mark.parametrize('chunk_size', [4096, 1 << 20])
@@ -320,7 +335,8 @@ def test_truncated_bag_is_analysed_up_to_its_last_chunk(bags, tmp_path):
     ts = runs['apd_dc']
     full = _rewrite(paths['apd_dc'], tmp_path / 'full.mcap', 4096)
     cut = tmp_path / 'cut.mcap'
-    cut.write_bytes(full.read_bytes()[:int(full.stat().st_size * 0.6)])
+    data = bagpaths.storage(full).read_bytes()
+    cut.write_bytes(data[:int(len(data) * 0.6)])
     r = analysis.load_run(cut)
     used = len(r.t)
     assert r.meta['truncated'] is True and 2 <= used < N

@@ -12,6 +12,7 @@ import pytest
 import yaml
 from mcap.reader import make_reader
 
+from parasync_core import bagpaths
 from parasync_core import topics as tp
 from parasync_core import wire
 from parasync_record import bag_reader as br
@@ -66,7 +67,7 @@ EXPECTED = {tp.CLOCK: N, tp.JOINT_STATES: N, tp.JOINT_COMMANDS: 0, tp.REFERENCE_
 
 @pytest.fixture
 def bag_path(tmp_path):
-    path = tmp_path / 'sub' / 'run.mcap'  # parent directory created by the writer
+    path = tmp_path / 'sub' / 'run'  # the bag folder; its parent directory created by the writer
     assert write_bag(path) == EXPECTED
     return path
 
@@ -105,26 +106,27 @@ def test_plain_mcap_and_rosbags_read_the_same(bag_path):
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore
 
-    with open(bag_path, 'rb') as f:
+    with open(bagpaths.storage(bag_path), 'rb') as f:
         reader = make_reader(f)
         summary = reader.get_summary()
         by_topic: dict[str, list] = {}
         for schema, channel, message in reader.iter_messages():
             by_topic.setdefault(channel.topic, []).append((message.log_time, message.publish_time, message.sequence))
             assert schema.encoding == 'ros2msg' and channel.message_encoding == 'cdr'
-    assert {t: len(v) for t, v in by_topic.items()} == {t: n for t, n in EXPECTED.items() if n}
+    assert {t: len(v) for t, v in by_topic.items()} == {tp.resolve(t): n for t, n in EXPECTED.items() if n}
     clocks = by_topic[tp.CLOCK]
     assert [c[0] for c in clocks] == [c[1] for c in clocks] == [ORIGIN + k * TICK for k in range(N)]
     assert [c[2] for c in clocks] == list(range(N))  # sequence per channel
     assert summary.statistics.message_count == sum(EXPECTED.values())
     for channel in summary.channels.values():
-        assert yaml.safe_load(channel.metadata['offered_qos_profiles']) == [profile_of(tp.QOS[channel.topic])]
+        offered = yaml.safe_load(channel.metadata['offered_qos_profiles'])
+        assert offered == [profile_of(tp.QOS[tp.table_name(channel.topic)])]
         assert channel.metadata['topic_type_hash'].startswith('RIHS01_')
     store = get_typestore(Stores.ROS2_JAZZY)
     with Reader(bag_path) as r:
         assert r.message_count == sum(EXPECTED.values()) and r.start_time == ORIGIN
-        decoded = [(c.topic, t, store.deserialize_cdr(raw, c.msgtype)) for c, t, raw in r.messages()]
-        qos = {c.topic: c.ext.offered_qos_profiles[0] for c in r.connections}
+        decoded = [(tp.table_name(c.topic), t, store.deserialize_cdr(raw, c.msgtype)) for c, t, raw in r.messages()]
+        qos = {tp.table_name(c.topic): c.ext.offered_qos_profiles[0] for c in r.connections}
     mine = [(m.topic, m.log_time_ns, m.data) for m in br.read_messages(bag_path)]
     assert [d[:2] for d in decoded] == [m[:2] for m in mine]
     for (topic, _, theirs), (_, _, ours) in zip(decoded, mine):
@@ -217,8 +219,11 @@ def test_metadata_records(bag_path):
     assert rb['starting_time'] == {'nanoseconds_since_epoch': ORIGIN}
     assert rb['custom_data'] == {'sim_time_origin_ns': str(ORIGIN)}
     assert rb['duration'] == {'nanoseconds': (N - 1) * TICK}
-    assert rb['relative_file_paths'] == ['run.mcap']
-    got = {t['topic_metadata']['name']: t for t in rb['topics_with_message_count']}
+    assert rb['relative_file_paths'] == ['run_0.mcap'] and rb['files'][0]['path'] == 'run_0.mcap'
+    # metadata.yaml beside the MCAP (what rosbag2 and rosbags read) is the record's BagMetadata
+    assert sorted(p.name for p in bag_path.iterdir()) == ['metadata.yaml', 'run_0.mcap']
+    assert yaml.safe_load((bag_path / 'metadata.yaml').read_text()) == {'rosbag2_bagfile_information': rb}
+    got = {tp.table_name(t['topic_metadata']['name']): t for t in rb['topics_with_message_count']}
     assert {k: v['message_count'] for k, v in got.items()} == EXPECTED
     for topic, t in got.items():
         md = t['topic_metadata']
@@ -258,22 +263,22 @@ def test_offered_profiles_go_into_the_channel_until_its_first_message_and_all_in
     bag.offer(tp.CLOCK, [second])                                     # after the first message: the record only
     record = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
               for t in bag.rosbag2_metadata()['topics_with_message_count']}
-    assert record == {tp.CLOCK: [first, second], tp.EVENTS: [first]}
+    assert record == {tp.CLOCK: [first, second], tp.resolve(tp.EVENTS): [first]}
     bag.close()
     buf.seek(0)
     channels = make_reader(buf).get_summary().channels.values()
     assert {c.topic: yaml.safe_load(c.metadata['offered_qos_profiles']) for c in channels} == \
-        {tp.CLOCK: [first], tp.EVENTS: [first]}                         # a topic without messages is listed too
+        {tp.CLOCK: [first], tp.resolve(tp.EVENTS): [first]}             # a topic without messages is listed too
 
 
 def test_truncated_bag_reads_complete_chunks(tmp_path):
-    path = tmp_path / 'full.mcap'
+    path = tmp_path / 'full'
     write_bag(path, chunk_size=2048)
     full = br.inspect(path)
     assert full.chunk_count >= 10
-    data = path.read_bytes()
+    data = bagpaths.storage(path).read_bytes()
     # cut in the middle of a later chunk: find chunk starts (opcode 0x06) via the summary's chunk index
-    with open(path, 'rb') as f:
+    with open(bagpaths.storage(path), 'rb') as f:
         idx = make_reader(f).get_summary().chunk_indexes
     target = idx[len(idx) * 2 // 3]
     cut = target.chunk_start_offset + target.chunk_length // 2
@@ -335,3 +340,54 @@ def test_bytesio_output_and_raw_writes():
     (schema, channel, message), = list(make_reader(buf).iter_messages())
     assert (message.log_time, message.publish_time, message.data) == (77, 66, data)
     assert schema.name == 'rosgraph_msgs/msg/Clock'
+
+
+def test_a_bag_is_a_rosbag2_folder_taken_as_folder_or_file_and_never_written_into(tmp_path):
+    """``run.mcap`` names the folder ``run/``; the reader takes the folder, its .mcap and that name alike; a folder
+    that exists (a run's or not) is refused before anything is written into it."""
+    write_bag(tmp_path / 'run.mcap')
+    folder = tmp_path / 'run'
+    assert sorted(p.name for p in folder.iterdir()) == ['metadata.yaml', 'run_0.mcap']
+    for given in (folder, tmp_path / 'run.mcap', folder / 'run_0.mcap'):
+        assert br.topic_counts(given) == EXPECTED
+    other = tmp_path / 'theirs'
+    other.mkdir()
+    (other / 'notes.txt').write_text('keep')
+    for existing in (folder, other):
+        before = sorted((p.name, p.read_bytes()) for p in existing.iterdir())
+        with pytest.raises(FileExistsError):
+            BagWriter(existing)
+        assert sorted((p.name, p.read_bytes()) for p in existing.iterdir()) == before
+
+
+def test_a_bag_cut_by_a_failed_write_gets_metadata_of_what_it_holds(tmp_path):
+    """A write that fails (a full disk) leaves metadata.yaml that counts what the file holds up to its last complete
+    chunk, says why, and that rosbags opens and decodes to the end."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+    bag = BagWriter(tmp_path / 'cut', chunk_size=2048, compression='none', time_origin_ns=ORIGIN)
+    bag.add_topic(tp.CLOCK, tp.TYPES[tp.CLOCK])
+    real = bag._file.write
+    budget = [6000]                     # bytes the disk has room for
+
+    def full_disk(data):
+        if len(data) > budget[0]:
+            raise OSError(28, 'No space left on device')
+        budget[0] -= len(data)
+        return real(data)
+    bag._file.write = full_disk
+    with pytest.raises(OSError):
+        for k in range(N):
+            bag.write(tp.CLOCK, clock(k), k * TICK)
+    bag.close()
+    info = br.inspect(tmp_path / 'cut')
+    held = info.counts[tp.CLOCK]
+    assert info.truncated and 0 < held < bag.counts()[tp.CLOCK]
+    meta = yaml.safe_load((tmp_path / 'cut' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert meta['message_count'] == meta['files'][0]['message_count'] == held
+    assert meta['topics_with_message_count'][0]['message_count'] == held and meta['custom_data']['truncated']
+    assert meta['duration']['nanoseconds'] == (held - 1) * TICK
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Reader(tmp_path / 'cut') as r:
+        stamps = [store.deserialize_cdr(raw, c.msgtype).clock.nanosec for c, _, raw in r.messages()]
+    assert stamps == [k * TICK for k in range(held)]

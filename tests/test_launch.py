@@ -10,6 +10,7 @@ from parasync_core.control.laws import LAWS
 from parasync_plant.launching import NODES, Process, deployment_of, recorder_file, run_files
 from parasync_record.outputs import OutputError
 from parasync_record.recorder_params import check_run
+from parasync_record.supervisor import nodes_of
 
 from conftest import CONFIG, ROOT
 
@@ -51,15 +52,27 @@ def test_processes_per_deployment_are_the_run_scripts():
 
 def test_the_recorder_file_is_the_run_scripts(tmp_path):
     fmt = re.search(r"printf '(recorder:[^']*)' \"\$bag\" > \"\$rec_params\"", script('run_experiment.sh'))[1]
-    bag = tmp_path / 'run' / 'sc_dc.mcap'
+    bag = tmp_path / 'run' / 'sc_dc'                                    # the bag folder
     path = recorder_file(bag)
     assert path == tmp_path / 'run' / 'sc_dc.recorder.yaml'              # "$rundir/$name.recorder.yaml"
     assert path.read_text() == fmt.replace('\\n', '\n') % bag
     with pytest.raises(OutputError, match='exists'):                   # a run never overwrites
         recorder_file(bag)
-    bag.write_bytes(b'')
-    with pytest.raises(OutputError, match='sc_dc.mcap: exists'):
+    bag.mkdir()
+    with pytest.raises(OutputError, match='sc_dc: exists'):            # nor writes into a folder it did not make
         recorder_file(tmp_path / 'run' / 'sc_dc.mcap')
+
+
+def test_a_namespace_moves_every_process_of_the_run():
+    """The supervisor's (and the launch files') processes under a namespace: every one gets __ns and its /clock
+    below it, so two cabinets in one domain each run on their own plant's clock."""
+    for deployment in ('composed', 'separate'):
+        assert all(n.ns_args == () for n in nodes_of(deployment, 'rec.yaml'))
+        nodes = nodes_of(deployment, 'rec.yaml', '/cab1')
+        assert {n.ns_args for n in nodes} == {('-r', '__ns:=/cab1', '-r', '/clock:=/cab1/clock')}
+        assert [(n.exe, n.extra) for n in nodes] == [(n.exe, n.extra) for n in nodes_of(deployment, 'rec.yaml')]
+    with pytest.raises(ValueError, match='namespace'):
+        nodes_of('composed', 'rec.yaml', 'cab1')
 
 
 def test_tapmp_launch_runs_the_main_jobs_files():

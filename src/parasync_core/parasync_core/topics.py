@@ -5,6 +5,14 @@ the bags and the report cannot drift apart.
 
 Stamps: tick k is at t_k = k · Ts, carried as integer nanoseconds k · round(Ts · 1e9) (never accumulated).
 
+Names: relative, so ``--ros-args -r __ns:=/cab1`` puts a whole cabinet below /cab1 (/cab1/joint_states,
+/cab1/plant/estop, …); :func:`resolve` gives the name a cabinet in ``namespace`` uses, :func:`ros_args` the
+arguments that put a node there. /clock alone is absolute (rclpy's TimeSource subscribes to /clock): a namespaced
+cabinet's nodes all get ``-r /clock:=<ns>/clock`` too, so that every cabinet's plant drives its own nodes' clock
+and two lock-step cabinets can share one domain. /diagnostics is relative as well (ROS's aggregator reads the
+absolute /diagnostics: an un-namespaced cabinet publishes exactly there; a namespaced one publishes
+<ns>/diagnostics, so that its recorder records its own, and ``hardware_id`` names the platform).
+
 /clock             rosgraph_msgs/msg/Clock        plant, every graph.clock_every ticks (and tick N), clock = t_k
 /joint_states      sensor_msgs/msg/JointState     plant, ticks 0 … N: position = encoder reading [m or rad],
                                                   velocity = backward difference [m/s], effort = motor force
@@ -24,16 +32,17 @@ Stamps: tick k is at t_k = k · Ts, carried as integer nanoseconds k · round(Ts
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 CLOCK = '/clock'
-JOINT_STATES = '/joint_states'
-JOINT_COMMANDS = '/joint_commands'
-REFERENCE_JOINT = '/reference/joint'
-REFERENCE_TASK = '/reference/task'
-TRUTH = '/parasync/truth'
-EVENTS = '/parasync/events'
-DIAGNOSTICS = '/diagnostics'
+JOINT_STATES = 'joint_states'
+JOINT_COMMANDS = 'joint_commands'
+REFERENCE_JOINT = 'reference/joint'
+REFERENCE_TASK = 'reference/task'
+TRUTH = 'parasync/truth'
+EVENTS = 'parasync/events'
+DIAGNOSTICS = 'diagnostics'
 
 TYPES: dict[str, str] = {
     CLOCK: 'rosgraph_msgs/msg/Clock',
@@ -87,3 +96,38 @@ def tick_ns(servo_period: float) -> int:
 def truth_names(n: int, task_axes) -> list[str]:
     """The names of /parasync/truth: the joints q1 … qn, then the task axes."""
     return joint_names(n) + list(task_axes)
+
+
+#: A namespace as ``__ns`` takes it: absolute, tokens of letters, digits and underscores not starting with a digit.
+NAMESPACE = re.compile(r'/|(/[A-Za-z_][A-Za-z0-9_]*)+')
+
+
+def check_namespace(namespace: str) -> str:
+    """``namespace`` ('' or '/' for none) as '' or '/a/b'; ValueError naming it if ``__ns`` would refuse it."""
+    if namespace in ('', '/'):
+        return ''
+    if not NAMESPACE.fullmatch(namespace):
+        raise ValueError(f'namespace {namespace!r}: expected /name[/name…] (letters, digits, _; no digit first)')
+    return namespace
+
+
+def resolve(name: str, namespace: str = '') -> str:
+    """The fully qualified name of table name ``name`` in a cabinet under ``namespace`` (/clock remapped below it)."""
+    return f"{check_namespace(namespace)}/{name.removeprefix('/')}"
+
+
+def ros_args(namespace: str) -> list[str]:
+    """The ``--ros-args`` arguments that put a node of a cabinet under ``namespace`` (none for '')."""
+    ns = check_namespace(namespace)
+    return ['-r', f'__ns:={ns}', '-r', f'{CLOCK}:={resolve(CLOCK, ns)}'] if ns else []
+
+
+def recorded_as(channel: str, name: str) -> bool:
+    """Whether a bag's ``channel`` (a resolved name) is table name ``name`` of a cabinet in any namespace: the
+    name itself, or the name below a namespace (/cab1/joint_states, /cab1/clock)."""
+    return ('/' + channel.removeprefix('/')).endswith('/' + name.removeprefix('/'))
+
+
+def table_name(channel: str, names=None) -> str | None:
+    """The table name (of ``names``, default every topic) a bag's ``channel`` was recorded as, or None."""
+    return next((n for n in (TYPES if names is None else names) if recorded_as(channel, n)), None)

@@ -1,7 +1,7 @@
 """The default TAPMP experiment (000 Section 5.2), one law, as ``scripts/main_job.sh`` runs each of its two.
 
 Usage: ``ros2 launch parasync_plant tapmp.launch.py law:=sc_dc [config:='tapmp_experiment.yaml /abs/mine.yaml']
-[bag:=/tmp/sc_dc.mcap]``
+[bag:=/tmp/sc_dc] [namespace:=/cab1]``
 """
 from parasync_plant.launching import experiment
 

@@ -4,7 +4,7 @@ every parameter file, as the script does (tests/test_launch.py holds the two tog
 
 The recorder starts first and the plant last: the plant waits for every peer's ``ready`` before tick 0. The
 processes marked ``recorder`` also get the run's recorder file (``recorder: {ros__parameters: {output: BAG}}``),
-written beside the bag as ``<name>.recorder.yaml``. launch and launch_ros are imported only by
+written beside the bag folder as ``<name>.recorder.yaml``. launch and launch_ros are imported only by
 :func:`experiment`, so the rest runs (and is tested) without them.
 """
 from __future__ import annotations
@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import NamedTuple
 
 from parasync_core.params.reader import load_param_files
-from parasync_record.outputs import new_file
+from parasync_core.topics import ros_args
+from parasync_record.outputs import new_bag, new_file
 from parasync_record.supervisor import nodes_of
 from parasync_ros.graph import GraphOptions
 
@@ -47,8 +48,8 @@ def deployment_of(configs: list[str]) -> str:
 def recorder_file(bag: str | os.PathLike) -> Path:
     """Write the recorder's parameter file for ``bag`` beside it and return its path; neither may exist yet (a run
     never overwrites: :class:`parasync_record.outputs.OutputError` names the path)."""
-    bag_path = new_file(bag, '--bag')
-    path = new_file(bag_path.with_suffix('.recorder.yaml'), 'recorder file')
+    bag_path = new_bag(bag, '--bag')
+    path = new_file(bag_path.parent / f'{bag_path.name}.recorder.yaml', 'recorder file')
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(f'recorder:\n  ros__parameters:\n    output: {bag_path}\n', encoding='utf-8')
     return path
@@ -56,7 +57,9 @@ def recorder_file(bag: str | os.PathLike) -> Path:
 
 def experiment(template: str, arguments: dict[str, tuple[str, str]]):
     """A LaunchDescription of one run: ``arguments`` (name → (default, description)) fill ``template``; ``config``
-    adds overlays and ``bag`` names the MCAP file (default bags/<date-time>/run.mcap below the working directory).
+    adds overlays, ``namespace`` puts the cabinet below one (:func:`parasync_core.topics.ros_args`, as the run
+    script's ``--namespace``) and ``bag`` names the bag folder (default bags/<date-time>/run below the working
+    directory).
     DDS stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) with the package's Fast DDS profile; the
     domain is the caller's ROS_DOMAIN_ID."""
     from ament_index_python.packages import get_package_share_directory
@@ -68,11 +71,13 @@ def experiment(template: str, arguments: dict[str, tuple[str, str]]):
     config_dir = os.path.join(get_package_share_directory(PACKAGE), 'config')
 
     def processes(context):
-        arg = {name: LaunchConfiguration(name).perform(context) for name in (*arguments, 'config', 'bag')}
+        names = (*arguments, 'config', 'bag', 'namespace')
+        arg = {name: LaunchConfiguration(name).perform(context) for name in names}
         configs = run_files(config_dir, template, arg, arg['config'])
-        bag = arg['bag'] or os.path.join(os.getcwd(), 'bags', time.strftime('%Y%m%d-%H%M%S'), 'run.mcap')
+        bag = arg['bag'] or os.path.join(os.getcwd(), 'bags', time.strftime('%Y%m%d-%H%M%S'), 'run')
         recorder = str(recorder_file(bag))
         return [Node(package=p.package, executable=p.executable, output='screen',
+                     ros_arguments=ros_args(arg['namespace']),
                      parameters=[*configs, *([recorder] if p.recorder else [])])
                 for p in NODES[deployment_of(configs)]]
 
@@ -81,7 +86,9 @@ def experiment(template: str, arguments: dict[str, tuple[str, str]]):
           for name, (default, text) in arguments.items()),
         DeclareLaunchArgument('config', default_value='', description='overlays, space-separated (relative: the '
                               "package's config/), after the others"),
-        DeclareLaunchArgument('bag', default_value='', description='the MCAP file to record (never overwritten)'),
+        DeclareLaunchArgument('bag', default_value='', description='the bag folder to record (refused if it exists)'),
+        DeclareLaunchArgument('namespace', default_value='', description="the cabinet's namespace, e.g. /cab1 "
+                              '(every node, topic and service below it, /clock too)'),
         SetEnvironmentVariable('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST'),
         SetEnvironmentVariable('FASTRTPS_DEFAULT_PROFILES_FILE', os.environ.get(
             'FASTRTPS_DEFAULT_PROFILES_FILE', os.path.join(config_dir, 'fastdds.xml'))),

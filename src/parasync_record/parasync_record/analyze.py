@@ -12,6 +12,8 @@ import sys
 import time
 from pathlib import Path
 
+from parasync_core import bagpaths
+
 from . import analysis, bag_reader, outputs, report
 
 EXIT_REFUSED = 2
@@ -66,11 +68,10 @@ def main(argv: list[str] | None = None) -> int:
         path = Path(bag)
         t0 = time.perf_counter()
         try:
-            if not path.exists():
-                raise FileNotFoundError('no such file')
-            if path.is_dir():
-                raise IsADirectoryError('is a directory, expected an .mcap file')
-            if path.stat().st_size == 0:
+            file = bagpaths.storage(path)
+            if not file.exists():
+                raise FileNotFoundError('no such bag' if path.is_dir() or file != path else 'no such file')
+            if file.stat().st_size == 0:
                 raise analysis.AnalysisError('empty file')
             run = analysis.analyse(path, series=not args.no_figures)
         except errors as e:

@@ -1,5 +1,10 @@
 """Read ParaSync / rosbag2 MCAP bags, including truncated ones (recorder killed: no summary, no footer). ROS-free.
 
+A bag is given as its rosbag2 folder or its .mcap file (:func:`parasync_core.bagpaths.storage`). Topics are named
+as in :mod:`parasync_core.topics` whatever namespace the cabinet ran in (a bag of a cabinet under /cab1 records
+/cab1/joint_states: it is ``joint_states`` here, :func:`parasync_core.topics.table_name`; ``BagInfo.recorded``
+holds the names as recorded); a topic of no cabinet keeps its recorded name.
+
 Complete files are read the ordinary way; a file without a valid footer is scanned record by record and read
 up to the last complete chunk (CRC-checked), and reported as ``truncated``. Messages come in file order, which
 is the order the recorder received them.
@@ -23,7 +28,8 @@ from mcap.reader import SeekingReader
 from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 
-from parasync_core import wire
+from parasync_core import bagpaths, wire
+from parasync_core.topics import JOINT_STATES, table_name
 
 MAGIC = b'\x89MCAP0\r\n'
 #: The rosbag2 record's ``custom_data`` key of the wall time of sim time 0 (as :mod:`.bag_writer` writes it).
@@ -60,6 +66,13 @@ class BagInfo:
     profile: str = ''
     library: str = ''
     reason: str = ''  #: why the file counts as truncated ('' if it is complete)
+    recorded: dict[str, str] = field(default_factory=dict)  #: topic → its name in the bag
+
+    @property
+    def namespace(self) -> str:
+        """The namespace the recorded cabinet ran in ('' for none): what precedes its /joint_states."""
+        name = self.recorded.get(JOINT_STATES, '')
+        return name.removesuffix('/' + JOINT_STATES)
 
     @property
     def message_count(self) -> int:
@@ -114,7 +127,7 @@ class _Scan:
     """Sequential pass over all records; collects schemas, channels, metadata and truncation."""
 
     def __init__(self, path: str | Path):
-        self.path = Path(path)
+        self.path = bagpaths.storage(path)
         self.schemas: dict[int, Schema] = {}
         self.channels: dict[int, Channel] = {}
         self.metadata: dict[str, dict[str, str]] = {}
@@ -164,6 +177,8 @@ class _Scan:
                     yield rec
                 elif isinstance(rec, Footer):
                     footer = True
+                    if not rec.summary_start:     # no summary: sealed after a failed write (bag_writer.SEAL)
+                        self._stop(f'cut after {self.chunk_count} complete chunks by a failed write (sealed)')
                 else:
                     self._note(rec)
             if not footer:
@@ -195,22 +210,36 @@ def _summary_info(path: Path) -> BagInfo | None:
     except Exception:  # noqa: BLE001 - any failure means: scan the file instead
         return None
     stats = summary.statistics
-    counts: dict[str, int] = {}
-    types: dict[str, str] = {}
-    for cid, ch in summary.channels.items():
-        counts[ch.topic] = counts.get(ch.topic, 0) + stats.channel_message_counts.get(cid, 0)
-        schema = summary.schemas.get(ch.schema_id)
-        types[ch.topic] = schema.name if schema else ''
+    counts, types, recorded = _topics(summary.channels, summary.schemas, stats.channel_message_counts)
     has = stats.message_count > 0
     return BagInfo(str(path), counts, types, stats.message_start_time if has else None,
                    stats.message_end_time if has else None, False, metadata, stats.chunk_count,
-                   header.profile, header.library)
+                   header.profile, header.library, recorded=recorded)
+
+
+def topic_of(channel: str) -> str:
+    """A recorded channel's topic: its table name (in any namespace), else the channel's own name."""
+    return table_name(channel) or channel
+
+
+def _topics(channels: dict, schemas: dict, channel_counts: dict) -> tuple[dict, dict, dict]:
+    """Messages, type and recorded name per topic (:func:`topic_of`) of a bag's channels."""
+    counts: dict[str, int] = {}
+    types: dict[str, str] = {}
+    recorded: dict[str, str] = {}
+    for cid, ch in channels.items():
+        topic = topic_of(ch.topic)
+        counts[topic] = counts.get(topic, 0) + channel_counts.get(cid, 0)
+        schema = schemas.get(ch.schema_id)
+        types[topic] = schema.name if schema else ''
+        recorded[topic] = ch.topic
+    return counts, types, recorded
 
 
 def inspect(path: str | Path) -> BagInfo:
     """Counts, types, log-time range, metadata and the truncated flag of a bag. Never fails on a cut
     file; raises :class:`BagError` for a missing, empty or non-MCAP file."""
-    path = Path(path)
+    path = bagpaths.storage(path)
     _open(path).close()
     info = _summary_info(path)
     if info is not None:
@@ -222,35 +251,31 @@ def inspect(path: str | Path) -> BagInfo:
         counts[m.channel_id] = counts.get(m.channel_id, 0) + 1
         start = m.log_time if start is None or m.log_time < start else start
         end = m.log_time if end is None or m.log_time > end else end
-    topic_counts: dict[str, int] = {}
-    types: dict[str, str] = {}
-    for cid, ch in scan.channels.items():
-        topic_counts[ch.topic] = topic_counts.get(ch.topic, 0) + counts.get(cid, 0)
-        schema = scan.schemas.get(ch.schema_id)
-        types[ch.topic] = schema.name if schema else ''
+    topic_counts, types, recorded = _topics(scan.channels, scan.schemas, counts)
     header = scan.header
     return BagInfo(str(path), topic_counts, types, start, end, scan.truncated, scan.metadata,
                    scan.chunk_count, header.profile if header else '', header.library if header else '',
-                   scan.reason)
+                   scan.reason, recorded)
 
 
 def read_messages(path: str | Path, topics: Iterable[str] | None = None, decode: bool = True,
                   strict: bool = False) -> Iterator[BagMessage]:
     """Yield :class:`BagMessage` (topic, msgtype, log_time_ns, message or bytes) in file order.
 
-    ``topics`` restricts to those topics; ``decode`` decodes with :func:`parasync_core.wire.decode` (the types of
+    ``topics`` restricts to those topics (table names match a cabinet's in any namespace,
+    :func:`parasync_core.topics.recorded_as`); ``decode`` decodes with :func:`parasync_core.wire.decode` (the types of
     ``parasync_core.topics``: a String is its text, a Clock its stamp [ns], the others the wire's named tuples;
     :class:`BagError` for another type), else the data are the CDR bytes.
     A truncated file yields everything up to its last complete chunk, then warns
     (:class:`BagTruncatedWarning`), or raises :class:`BagError` with ``strict``.
     """
-    wanted = set(topics) if topics is not None else None
+    wanted = list(topics) if topics is not None else None
     scan = _Scan(path)
     for m in scan.messages():
         ch = scan.channels.get(m.channel_id)
         if ch is None:
             raise BagError(f'{path}: message on unknown channel {m.channel_id}')
-        if wanted is not None and ch.topic not in wanted:
+        if wanted is not None and table_name(ch.topic, wanted) is None:
             continue
         schema = scan.schemas.get(ch.schema_id)
         msgtype = schema.name if schema else ''
@@ -259,7 +284,7 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None, decode:
             if ch.message_encoding != 'cdr' or msgtype not in wire.DECODERS:
                 raise BagError(f'{path}: no decoder for {ch.topic} ({ch.message_encoding}, {msgtype})')
             data = wire.decode(msgtype, m.data)
-        yield BagMessage(ch.topic, msgtype, m.log_time, data)
+        yield BagMessage(topic_of(ch.topic), msgtype, m.log_time, data)
     if scan.truncated:
         text = f'{path}: truncated bag read up to its last complete chunk: {scan.reason}'
         if strict:
@@ -280,7 +305,7 @@ def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:
 # --- raw bytes per topic, fast -------------------------------------------------------------------------------
 
 def _raw_fast(path: Path, topics: Iterable[str]) -> dict[str, list]:
-    """Raw message bytes per analysed topic of a complete bag, chunk by chunk.
+    """Raw message bytes per analysed topic (table names, in any namespace) of a complete bag, chunk by chunk.
 
     :func:`read_messages` parses every record into an object (≈ 8 µs per message); for the 10⁶-message bags of
     long runs this loop only slices the decompressed chunks (≈ 1 µs per record). Used only for complete files:
@@ -292,8 +317,9 @@ def _raw_fast(path: Path, topics: Iterable[str]) -> dict[str, list]:
     unpack_h = struct.Struct('<H').unpack_from
 
     def channel(ch: Channel) -> None:
-        if ch.topic in raw:
-            wanted[ch.id] = raw[ch.topic]
+        name = table_name(ch.topic, raw)
+        if name is not None:
+            wanted[ch.id] = raw[name]
 
     def records(data: bytes) -> None:
         """Message and Channel records of a chunk's (decompressed) record bytes."""
@@ -363,12 +389,12 @@ def raw_by_topic(path: str | Path, topics: Iterable[str], truncated: bool) -> di
     topics = list(topics)
     if not truncated:
         try:
-            return _raw_fast(Path(path), topics)
+            return _raw_fast(bagpaths.storage(path), topics)
         except Exception:  # noqa: BLE001 - let read_messages diagnose it
             pass
     raw: dict[str, list] = {t: [] for t in topics}
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', BagTruncatedWarning)
         for topic, _msgtype, _log_ns, data in read_messages(path, topics=topics, decode=False):
-            raw[topic].append(data if isinstance(data, bytes) else bytes(data))
+            raw[table_name(topic, topics)].append(data if isinstance(data, bytes) else bytes(data))
     return raw

@@ -1,4 +1,5 @@
-"""Write rosbag2-compatible MCAP bags (profile ``ros2``, ``ros2msg`` schemas, CDR messages). ROS-free.
+"""Write rosbag2 bags: a folder with the MCAP file (profile ``ros2``, ``ros2msg`` schemas, CDR messages) and
+``metadata.yaml`` (:mod:`parasync_core.bagpaths`). ROS-free.
 
 Messages are serialized CDR bytes: what the recorder takes off DDS, what the in-process export encodes with
 :mod:`parasync_core.wire`, so the graph's recorder and the export write the same bags.
@@ -16,7 +17,14 @@ Durability: the file is written unbuffered, so every finished chunk is in the ke
 arrives; a SIGKILL loses at most the chunk that was still open (and the summary / footer / metadata, which
 :mod:`parasync_record.bag_reader` detects and reports as ``truncated``). A write that fails (a full disk:
 ``ENOSPC``) is cut back to the end of the last whole record and the writer stops (:attr:`BagWriter.failed`): the
-bag stays readable up to its last complete chunk, as after a SIGKILL.
+bag stays readable up to its last complete chunk, as after a SIGKILL. At close such a file is sealed with a data
+end and a footer without a summary (:data:`SEAL`, 50 bytes, where the cut freed room): a valid MCAP that readers
+which need a footer (rosbags) scan, and that :mod:`.bag_reader` still reports as truncated (no summary).
+
+``metadata.yaml`` (rosbag2's ``rosbag2_bagfile_information``, what ``ros2 bag info`` and the ``rosbags`` library
+read) is written when the bag is closed: for a complete bag from the writer's counts, for one cut short by a failed
+write from the file read back up to its last complete chunk (what it holds), ``custom_data.truncated`` saying why.
+A SIGKILLed writer leaves none (``ros2 bag reindex`` makes one; ParaSync's own reader needs none).
 """
 from __future__ import annotations
 
@@ -30,7 +38,10 @@ import yaml
 from mcap.well_known import MessageEncoding, Profile, SchemaEncoding
 from mcap.writer import CompressionType, Writer
 
-from .bag_reader import TIME_ORIGIN_KEY
+from parasync_core import bagpaths
+from parasync_core.topics import resolve
+
+from .bag_reader import TIME_ORIGIN_KEY, BagInfo, inspect
 from .msgdefs import full_definition, type_hash
 
 try:
@@ -39,6 +50,9 @@ try:
 except Exception:  # noqa: BLE001 - only used in the library string
     _MCAP_VERSION = '?'
 
+#: DataEnd (crc 0: not computed), Footer (no summary section: summary_start 0), the closing magic (MCAP spec)
+SEAL = (bytes([0x0F]) + (4).to_bytes(8, 'little') + bytes(4)
+        + bytes([0x02]) + (20).to_bytes(8, 'little') + bytes(20) + b'\x89MCAP0\r\n')
 LIBRARY = f'parasync_record/0.1.0 (mcap-python/{_MCAP_VERSION})'
 DEFAULT_CHUNK_SIZE = 1024 * 1024
 #: rosbag2 metadata version written in the ``rosbag2`` record (Jazzy).
@@ -106,6 +120,7 @@ class _Unbuffered:
 
 @dataclass
 class _Topic:
+    name: str   #: the recorded (fully qualified) name
     msgtype: str
     schema_id: int
     type_hash: str
@@ -117,8 +132,9 @@ class _Topic:
 class BagWriter:
     """A rosbag2-style MCAP writer: one channel per topic, schemas shared per type.
 
-    ``output`` is a path (parent directories are created; written unbuffered; an existing file is never
-    overwritten: :class:`FileExistsError`) or a binary stream (e.g. ``io.BytesIO``; not closed). ``compression``:
+    ``output`` is a bag folder (or its .mcap name, :func:`parasync_core.bagpaths.folder`; parent directories are
+    created; the MCAP written unbuffered; an existing folder is never written into: :class:`FileExistsError`) or a
+    binary stream (no ``metadata.yaml`` then) (e.g. ``io.BytesIO``; not closed). ``compression``:
     'auto' (zstd if available else none), 'none', 'lz4', 'zstd' or a :class:`mcap.writer.CompressionType`.
     ``time_origin_ns``: wall time of sim time 0 [ns since the epoch] (default: now).
     """
@@ -130,9 +146,12 @@ class BagWriter:
             raise ValueError(f'chunk_size must be ≥ 1, got {chunk_size}')
         self.time_origin_ns = time.time_ns() if time_origin_ns is None else int(time_origin_ns)
         self._file: _Unbuffered | None = None
+        self.folder: Path | None = None
         if isinstance(output, (str, os.PathLike)):
-            self.path: Path | None = Path(output)
-            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.folder = bagpaths.folder(output)
+            self.folder.parent.mkdir(parents=True, exist_ok=True)
+            self.folder.mkdir()                  # FileExistsError: never into a folder this writer did not make
+            self.path: Path | None = self.folder / bagpaths.storage_name(self.folder.name)
             self._file = _Unbuffered(self.path)
             stream: Any = self._file
         else:
@@ -151,9 +170,10 @@ class BagWriter:
 
     # -- topics -------------------------------------------------------------------------------------------
     def add_topic(self, topic: str, msgtype: str, offered: list[dict[str, Any]] = (),
-                  definition: str | None = None) -> None:
+                  definition: str | None = None, name: str | None = None) -> None:
         """Declare ``topic`` of ``msgtype`` (``pkg/msg/Type``) with the QoS profiles ``offered`` so far (rosbag2
-        form, :func:`parasync_record.qos.offered_profile`). Idempotent for the same type; ``definition``
+        form, :func:`parasync_record.qos.offered_profile`), recorded as ``name`` (default: the topic resolved
+        without a namespace, :func:`parasync_core.topics.resolve`). Idempotent for the same type; ``definition``
         overrides :func:`~parasync_record.msgdefs.full_definition`."""
         if topic in self._topics:
             if self._topics[topic].msgtype != msgtype:
@@ -165,7 +185,7 @@ class BagWriter:
             text = definition if definition is not None else full_definition(msgtype)
             schema_id = self._writer.register_schema(msgtype, SchemaEncoding.ROS2, text.encode())
             self._schemas[msgtype] = schema_id
-        self._topics[topic] = _Topic(msgtype, schema_id, type_hash(msgtype))
+        self._topics[topic] = _Topic(name or resolve(topic), msgtype, schema_id, type_hash(msgtype))
         self.offer(topic, offered)
 
     def offer(self, topic: str, profiles: list[dict[str, Any]]) -> None:
@@ -176,10 +196,10 @@ class BagWriter:
             if p not in offered:
                 offered.append(p)
 
-    def _channel(self, t: _Topic, topic: str) -> int:
+    def _channel(self, t: _Topic) -> int:
         if t.channel_id is None:
             t.channel_id = self._writer.register_channel(
-                topic=topic, message_encoding=MessageEncoding.CDR, schema_id=t.schema_id,
+                topic=t.name, message_encoding=MessageEncoding.CDR, schema_id=t.schema_id,
                 metadata={'offered_qos_profiles': _yaml(t.offered), 'topic_type_hash': t.type_hash})
         return t.channel_id
 
@@ -197,7 +217,7 @@ class BagWriter:
             raise self.failed
         t = self._topics[topic]
         try:
-            self._writer.add_message(channel_id=self._channel(t, topic), log_time=log_time_ns, data=data,
+            self._writer.add_message(channel_id=self._channel(t), log_time=log_time_ns, data=data,
                                      publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
                                      sequence=t.count)
         except OSError as exc:
@@ -218,32 +238,49 @@ class BagWriter:
         return sum(t.count for t in self._topics.values())
 
     # -- closing ------------------------------------------------------------------------------------------
-    def rosbag2_metadata(self) -> dict[str, Any]:
-        """The BagMetadata rosbag2 (Jazzy, version 9) would serialize for this bag so far."""
-        start = self.time_origin_ns if self._start_ns is None else self._start_ns
-        duration = (self._end_ns - start) if self._end_ns is not None else 0
+    def rosbag2_metadata(self, written: BagInfo | None = None) -> dict[str, Any]:
+        """The BagMetadata rosbag2 (Jazzy, version 9) would serialize for this bag so far, or for what the file
+        ``written`` holds (:func:`~.bag_reader.inspect` of a file cut short)."""
+        counts = {t.name: t.count for t in self._topics.values()} if written is None else \
+            {t.name: written.counts.get(t.name, 0) for t in self._topics.values()}
+        first, last = (self._start_ns, self._end_ns) if written is None else (written.start_ns, written.end_ns)
+        start = self.time_origin_ns if first is None else first
+        duration = (last - start) if last is not None else 0
         name = self.path.name if self.path is not None else ''
+        total = sum(counts.values())
         topics = [{
             'topic_metadata': {
-                'name': topic, 'type': t.msgtype, 'serialization_format': 'cdr',
+                'name': t.name, 'type': t.msgtype, 'serialization_format': 'cdr',
                 'offered_qos_profiles': t.offered,
                 'type_description_hash': t.type_hash},
-            'message_count': t.count} for topic, t in self._topics.items()]
+            'message_count': counts[t.name]} for t in self._topics.values()]
+        custom = {TIME_ORIGIN_KEY: str(self.time_origin_ns)}
+        if written is not None:
+            custom['truncated'] = written.reason or 'the writer stopped'
         return {
             'version': ROSBAG2_METADATA_VERSION,
             'storage_identifier': 'mcap',
             'duration': {'nanoseconds': duration},
             'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': self.message_count,
+            'message_count': total,
             'topics_with_message_count': topics,
             'compression_format': '',
             'compression_mode': '',
             'relative_file_paths': [name],
             'files': [{'path': name, 'starting_time': {'nanoseconds_since_epoch': start},
-                       'duration': {'nanoseconds': duration}, 'message_count': self.message_count}],
-            'custom_data': {TIME_ORIGIN_KEY: str(self.time_origin_ns)},
+                       'duration': {'nanoseconds': duration}, 'message_count': total}],
+            'custom_data': custom,
             'ros_distro': os.environ.get('ROS_DISTRO', 'jazzy'),
         }
+
+    def write_metadata_yaml(self) -> None:
+        """``<folder>/metadata.yaml`` as rosbag2 writes it, for what the file holds (see the module docstring)."""
+        if self.folder is None:
+            return
+        written = None if self.failed is None else inspect(self.path)
+        text = yaml.safe_dump({'rosbag2_bagfile_information': self.rosbag2_metadata(written)}, sort_keys=False,
+                              default_flow_style=False)
+        (self.folder / bagpaths.METADATA).write_text(text, encoding='utf-8')
 
     def flush(self) -> None:
         """Close the open chunk and write it out now (crash safety: a SIGKILL loses only what came after)."""
@@ -270,11 +307,29 @@ class BagWriter:
             raise
         finally:
             if self._file is not None:
+                self._seal()
                 self._file.close()
+            self._metadata_file()
+
+    def _seal(self) -> None:
+        """End a file cut short by a failed write with :data:`SEAL` (left cut if even that cannot be written)."""
+        if self.failed is None:
+            return
+        try:
+            self._file.write(SEAL)
+        except OSError:
+            pass      # the file is cut back to its last whole record again: readable by bag_reader as before
+
+    def _metadata_file(self) -> None:
+        """metadata.yaml at close; a write error (the disk still full) leaves the bag without one, not unclosed."""
+        try:
+            self.write_metadata_yaml()
+        except OSError as exc:
+            self.failed = self.failed or exc
 
     def _finish(self, extra_metadata: dict[str, str] | None) -> None:
-        for topic, t in self._topics.items():   # topics without a message are in the summary too
-            self._channel(t, topic)
+        for t in self._topics.values():   # topics without a message are in the summary too
+            self._channel(t)
         self._writer.flush()  # the open chunk first, so data precede the metadata records
         meta = yaml.safe_dump(self.rosbag2_metadata(), sort_keys=False, default_flow_style=False)
         self._writer.add_metadata('rosbag2', {'serialized_metadata': meta})

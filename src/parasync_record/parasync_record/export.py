@@ -74,17 +74,17 @@ def _trajectory_chunks(names: list[str], pos: np.ndarray, vel: np.ndarray, acc: 
 
 def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: Iterable[str] = (),
                          chunk_size: int = DEFAULT_CHUNK, platform: str | None = None) -> Path:
-    """Write ``ts`` to an MCAP bag at ``path`` with the graph's topics, types, stamps and events.
+    """Write ``ts`` to a bag folder at ``path`` (:class:`~.bag_writer.BagWriter`: the folder, or its .mcap name)
+    with the graph's topics, types, stamps and events.
 
     ``law`` goes into the controller_info event (``ts.meta['law']`` is not trusted to be set), ``sources`` into
     run_info (default: ``ts.meta['sources']``), ``chunk_size`` is the number of trajectory points per
     /reference/* message, ``platform`` defaults to ``ts.meta['platform']`` (else the default platform); run_info
-    also carries the meta's ``rig``, ``scenario`` and ``effort_limit`` when present. Returns the path. See the
+    also carries the meta's ``rig``, ``scenario`` and ``effort_limit`` when present. Returns the folder. See the
     module docstring for the final tick.
     """
     if chunk_size < 1:
         raise ValueError(f'chunk_size must be ≥ 1, got {chunk_size}')
-    path = Path(path)
     Ts = servo_period_of(ts)
     tick = tp.tick_ns(Ts)
     q = np.asarray(ts.q_meas, dtype=float)
@@ -144,4 +144,4 @@ def write_timeseries_bag(ts: TimeSeries, path: str | Path, law: str, sources: It
     finally:
         bag.close(extra_metadata={'source': 'export', 'law': law,
                                   'final_tick': 'ticks 0..N-1 only; applied[N-1] not written'})
-    return path
+    return bag.folder

@@ -1,6 +1,7 @@
 """Output paths of a run, checked before any work starts: a run never overwrites or deletes what it did not create.
 
-:func:`new_file` is called for every file a command will write (bag, ``--save``), :func:`report_dir` for a report
+:func:`new_file` is called for every file a command will write (``--save``), :func:`new_bag` for a bag folder,
+:func:`report_dir` for a report
 directory (``-o``), before it simulates, analyses or starts a node; neither writes anything. The bag writer opens
 with ``O_EXCL`` as well, so two runs racing for one path cannot both write it.
 """
@@ -9,6 +10,8 @@ from __future__ import annotations
 import os
 import shutil
 from pathlib import Path
+
+from parasync_core import bagpaths
 
 #: less free space than this where an output goes is refused up front [bytes]
 MIN_FREE = 16 * 1024 * 1024
@@ -27,6 +30,18 @@ def new_file(path: str | os.PathLike, what: str) -> Path:
         raise OutputError(f'{what} {p}: is a directory (give a file name)')
     if p.exists() or p.is_symlink():
         raise OutputError(f'{what} {p}: exists (a run never overwrites one; remove it or choose another path)')
+    writable_below(p.parent, p, what)
+    return p
+
+
+def new_bag(path: str | os.PathLike, what: str) -> Path:
+    """The bag folder ``path`` names (:func:`parasync_core.bagpaths.folder`), made absolute, after checking that
+    the run can create it: nothing is there yet (a folder a run did not create is never written into) and its
+    directory can be written (:func:`new_file`'s checks). Raises :class:`OutputError` naming ``what`` and the path."""
+    p = bagpaths.folder(Path(path).expanduser().absolute())
+    if p.exists() or p.is_symlink():
+        raise OutputError(f'{what} {p}: exists (a run never writes into a folder it did not create; remove it or '
+                          'choose another path)')
     writable_below(p.parent, p, what)
     return p
 

@@ -112,8 +112,8 @@ class Recorder(Node):
             raise
 
     def _setup(self) -> None:
-        for topic in self.topics:
-            self.bag.add_topic(topic, tp.TYPES[topic])
+        for topic in self.topics:     # recorded under the names this node resolves (namespace, remaps)
+            self.bag.add_topic(topic, tp.TYPES[topic], name=self.resolve_topic_name(topic))
         self._unoffered = set(self.topics)       # topics whose offered QoS the bag has not been given yet
         self.published: dict[str, dict[str, int]] = {}
         self.events_seen = 0
@@ -209,7 +209,8 @@ class Recorder(Node):
 
     def offer(self, topic: str) -> None:
         """Hand the bag the QoS profiles the publishers of ``topic`` offer, as their endpoints report them."""
-        self.bag.offer(topic, [endpoint_profile(i.qos_profile) for i in self.get_publishers_info_by_topic(topic)])
+        self.bag.offer(topic, [endpoint_profile(i.qos_profile) for i in self.get_publishers_info_by_topic(
+            self.resolve_topic_name(topic))])
         self._unoffered.discard(topic)
 
     # -- receiving ----------------------------------------------------------------------------------------
@@ -346,6 +347,7 @@ class Recorder(Node):
             'published': json.dumps(self.published),
             'expect_nodes': json.dumps(self.expect_nodes),
             'topics': json.dumps(self.topics),
+            'namespace': self.get_namespace(),
         })
 
     def _exit_code(self) -> int:

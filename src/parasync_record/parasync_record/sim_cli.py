@@ -1,7 +1,7 @@
 """``parasync-sim``: validate configurations, or run them in-process and print the error statistics.
 
     parasync-sim --check CONFIG.yaml [...]           validate only (exit 2 with the offending file/node/key)
-    parasync-sim CONFIG.yaml [...] [--save RUN.npz] [--bag RUN.mcap] [--engine numpy|numba]
+    parasync-sim CONFIG.yaml [...] [--save RUN.npz] [--bag RUN_DIR] [--engine numpy|numba]
 
 Statistics in the layout of the platform's paper (000: STD and MAE in µm; 001: RMSE in degrees). ``--bag`` writes
 the run as a bag with the node graph's topics, so that ``parasync-analyze`` evaluates in-process and graph runs
@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:                                        # every output checked before the simulation, not after it
         save = outputs.new_file(npz_name(a.save), '--save') if a.save else None
-        bag = outputs.new_file(a.bag, '--bag') if a.bag else None
+        bag = outputs.new_bag(a.bag, '--bag') if a.bag else None
     except outputs.OutputError as exc:
         print(f'parasync-sim: {exc}', file=sys.stderr)
         return 2

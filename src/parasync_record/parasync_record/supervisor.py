@@ -29,6 +29,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from parasync_core import topics
 from parasync_core.sim.cabinet import EXIT_CABINET_STOPPED
 from parasync_ros import fastdds_shm
 
@@ -51,7 +52,8 @@ class Node:
     exe: str
     pkg: str
     servo: bool
-    extra: tuple[str, ...] = ()
+    extra: tuple[str, ...] = ()        #: the recorder's parameter file, for the processes the recorder runs in
+    ns_args: tuple[str, ...] = ()      #: what puts the node in the cabinet's namespace (topics.ros_args)
     proc: subprocess.Popen | None = field(default=None, repr=False)
 
     @property
@@ -59,18 +61,22 @@ class Node:
         return f"{self.exe.removesuffix('_node')}.log"
 
 
-def nodes_of(deployment: str, rec_params: str) -> list[Node]:
-    """The run's processes in start order: recorder first, the plant last (it waits for every peer)."""
-    rec = ('--params-file', rec_params)
+def nodes_of(deployment: str, rec_params: str, namespace: str = '') -> list[Node]:
+    """The run's processes in start order: recorder first, the plant last (it waits for every peer); every one
+    under ``namespace`` ('' for none; :func:`parasync_core.topics.ros_args`)."""
+    rec, ns = ('--params-file', rec_params), tuple(topics.ros_args(namespace))
     if deployment == 'composed':       # plant + controller + recorder in one process, one loop
-        return [Node('trajectory_node', 'parasync_traj', False), Node('cabinet_node', 'parasync_plant', True, rec)]
-    return [Node('recorder_node', 'parasync_record', False, rec), Node('trajectory_node', 'parasync_traj', False),
-            Node('controller_node', 'parasync_control', True), Node('plant_node', 'parasync_plant', True)]
+        return [Node('trajectory_node', 'parasync_traj', False, (), ns),
+                Node('cabinet_node', 'parasync_plant', True, rec, ns)]
+    return [Node('recorder_node', 'parasync_record', False, rec, ns),
+            Node('trajectory_node', 'parasync_traj', False, (), ns),
+            Node('controller_node', 'parasync_control', True, (), ns),
+            Node('plant_node', 'parasync_plant', True, (), ns)]
 
 
 def command(node: Node, params: list[str], pin: list[str]) -> list[str]:
     """``ros2 run <pkg> <exe>`` where a ros2 CLI knows the package, else the console script beside this Python."""
-    ros_args = ['--ros-args', *params, *node.extra]
+    ros_args = ['--ros-args', *params, *node.extra, *node.ns_args]
     ros2 = shutil.which('ros2')
     if ros2 and subprocess.run([ros2, 'pkg', 'prefix', node.pkg], capture_output=True).returncode == 0:
         return [*pin, ros2, 'run', node.pkg, node.exe, *ros_args]
@@ -81,7 +87,7 @@ class Supervisor:
     def __init__(self, args: argparse.Namespace) -> None:
         self.args = args
         self.logs = Path(args.logs)
-        self.nodes = nodes_of(args.deployment, args.rec_params)
+        self.nodes = nodes_of(args.deployment, args.rec_params, args.namespace)
         self.pgid = 0
         self.signalled: list[str] = []
         self.stopping_at: float | None = None
@@ -252,6 +258,7 @@ def parse(argv: list[str]) -> argparse.Namespace:
     p.add_argument('--servo-cpus', default='-')
     p.add_argument('--other-cpus', default='-', help="CPUs of the other nodes ('-': nothing pinned)")
     p.add_argument('--keep-going', action='store_true')
+    p.add_argument('--namespace', default='', help="the cabinet's namespace (every node's __ns; '' for none)")
     p.add_argument('configs', nargs='+')
     return p.parse_args(argv)
 

@@ -1,17 +1,18 @@
 """``parasync-ctl``: operate a running cabinet without the ros2 CLI (what ``ros2 service call``, ``ros2 param`` and
 ``ros2 topic echo /diagnostics`` would do).
 
-    parasync-ctl (--domain N | --bag PATH.mcap) COMMAND ...
-      estop | enable             the plant's e-stop / re-enable (std_srvs/Trigger ``/plant/estop``, ``/plant/enable``)
-      fault NAME                 start a configured fault (``/plant/fault/NAME``)
-      get NODE KEY               a parameter's value (``/NODE/get_parameters``)
+    parasync-ctl (--domain N | --bag BAG) [--namespace /NS] COMMAND ...
+      estop | enable             the plant's e-stop / re-enable (std_srvs/Trigger ``plant/estop``, ``plant/enable``)
+      fault NAME                 start a configured fault (``plant/fault/NAME``)
+      get NODE KEY               a parameter's value (``NODE/get_parameters``)
       set NODE KEY=VALUE         change a parameter (YAML value; the node refuses what its declaration refuses)
       status                     the last /diagnostics of the plant: servo loop, amplifiers, errors, faults
 
 The run is found by its DDS domain, or by its bag: ``scripts/run_experiment.sh`` holds the lock
 ``<dir>/.<name>.lock/pid`` beside the bag and the domain claim ``/tmp/parasync-domain-<id>/pid`` (``ros_env.sh``)
-with the same pid. Discovery stays on this machine. Exit status: 0 done, 1 refused by the node or no answer,
-2 bad usage or no such run.
+with the same pid. ``--namespace`` reaches the cabinet started under it (``run_experiment.sh --namespace``):
+the operator's node lives there, so the relative names above resolve below it. Discovery stays on this machine.
+Exit status: 0 done, 1 refused by the node or no answer, 2 bad usage or no such run.
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from pathlib import Path
 
 import yaml
 
-from parasync_core import topics
+from parasync_core import bagpaths, topics
 
 TIMEOUT = 20.0      # s of wall time to discover a service or receive /diagnostics
 
@@ -34,8 +35,8 @@ class Refused(Exception):
 
 def domain_of_bag(bag: str, claims: Path | None = None) -> int:
     """The domain id of the live run writing ``bag`` (a ValueError naming the bag if there is none)."""
-    bag_path = Path(bag).absolute()
-    name = bag_path.name.removesuffix('.mcap')
+    bag_path = bagpaths.folder(Path(bag).absolute())      # the folder, its .mcap file or <name>.mcap
+    name = bag_path.name
     try:
         pid = (bag_path.parent / f'.{name}.lock' / 'pid').read_text().strip()
     except OSError:
@@ -53,13 +54,14 @@ def domain_of_bag(bag: str, claims: Path | None = None) -> int:
 class Operator:
     """A client of a running graph: an rclpy context of its own on the run's domain, confined to this machine."""
 
-    def __init__(self, domain: int, name: str = 'parasync_ctl', timeout: float = TIMEOUT) -> None:
+    def __init__(self, domain: int, name: str = 'parasync_ctl', timeout: float = TIMEOUT,
+                 namespace: str = '') -> None:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         self.ctx = rclpy.Context()
         rclpy.init(context=self.ctx, domain_id=domain)
-        self.node = rclpy.create_node(name, context=self.ctx)
+        self.node = rclpy.create_node(name, context=self.ctx, namespace=namespace or None)
         self.executor = SingleThreadedExecutor(context=self.ctx)
         self.executor.add_node(self.node)
         self.clients: dict = {}
@@ -72,7 +74,8 @@ class Operator:
             self.clients[name] = self.node.create_client(srv_type, name)
         cli = self.clients[name]
         if not cli.wait_for_service(timeout_sec=timeout):
-            raise Refused(f'{name}: no such service on domain {self.ctx.get_domain_id()} within {timeout:g} s')
+            raise Refused(f'{self.node.resolve_service_name(name)}: no such service on domain '
+                          f'{self.ctx.get_domain_id()} within {timeout:g} s')
         for _ in range(4):      # a fresh client's first response can be lost while discovery completes
             fut = cli.call_async(request)
             self.executor.spin_until_future_complete(fut, timeout_sec=5)
@@ -93,7 +96,7 @@ class Operator:
         from rcl_interfaces.msg import ParameterType
         from rcl_interfaces.srv import GetParameters
         from rclpy.parameter import parameter_value_to_python
-        value = self.call(GetParameters, f'/{node}/get_parameters', GetParameters.Request(names=[key])).values[0]
+        value = self.call(GetParameters, f'{node}/get_parameters', GetParameters.Request(names=[key])).values[0]
         if value.type == ParameterType.PARAMETER_NOT_SET:
             raise Refused(f'{node}: no parameter {key}')
         return parameter_value_to_python(value)
@@ -103,7 +106,7 @@ class Operator:
         from rcl_interfaces.srv import SetParameters
         from rclpy.parameter import Parameter
         req = SetParameters.Request(parameters=[Parameter(key, value=value).to_parameter_msg()])
-        result = self.call(SetParameters, f'/{node}/set_parameters', req).results[0]
+        result = self.call(SetParameters, f'{node}/set_parameters', req).results[0]
         if not result.successful:
             raise Refused(f'{node}: {key} refused: {result.reason}')
 
@@ -120,7 +123,8 @@ class Operator:
             self.executor.spin_once(timeout_sec=0.1)
         self.node.destroy_subscription(sub)
         if not got:
-            raise Refused(f'no {topics.DIAGNOSTICS} within {timeout:g} s on domain {self.ctx.get_domain_id()}')
+            raise Refused(f'no {self.node.resolve_topic_name(topics.DIAGNOSTICS)} within {timeout:g} s on domain '
+                          f'{self.ctx.get_domain_id()}')
         return got[-1].status
 
     def close(self) -> None:
@@ -147,6 +151,7 @@ def parser() -> argparse.ArgumentParser:
     where = ap.add_mutually_exclusive_group(required=True)
     where.add_argument('--domain', type=int, help='the run\'s ROS_DOMAIN_ID')
     where.add_argument('--bag', help='the bag the run is writing (its domain is looked up)')
+    ap.add_argument('--namespace', default='', help="the cabinet's namespace (run_experiment.sh --namespace)")
     ap.add_argument('--timeout', type=float, default=TIMEOUT, help='wall s to wait for the cabinet')
     cmd = ap.add_subparsers(dest='command', required=True)
     cmd.add_parser('estop', help='e-stop the plant (amplifiers off, brakes)')
@@ -165,9 +170,9 @@ def parser() -> argparse.ArgumentParser:
 def run(op: Operator, args) -> str:
     """Carry out one command; what to print."""
     if args.command in ('estop', 'enable'):
-        return op.trigger(f'/plant/{args.command}')
+        return op.trigger(f'plant/{args.command}')
     if args.command == 'fault':
-        return op.trigger(f'/plant/fault/{args.name}')
+        return op.trigger(f'plant/fault/{args.name}')
     if args.command == 'get':
         return yaml.safe_dump(op.get(args.node, args.key), default_flow_style=True).removesuffix('...\n').strip()
     if args.command == 'set':
@@ -183,11 +188,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f'parasync-ctl: set {args.node} {args.assignment}: expected KEY=VALUE', file=sys.stderr)
         return 2
     try:
+        namespace = topics.check_namespace(args.namespace)
         domain = args.domain if args.bag is None else domain_of_bag(args.bag)
     except ValueError as exc:
         print(f'parasync-ctl: {exc}', file=sys.stderr)
         return 2
-    op = Operator(domain, timeout=args.timeout)
+    op = Operator(domain, timeout=args.timeout, namespace=namespace)
     try:
         print(run(op, args))
         return 0

@@ -77,10 +77,10 @@ class Loop:
         self.executor = SingleThreadedExecutor(context=nodes[0].context)
         for node in nodes:
             self.executor.add_node(node)   # a node belongs to one executor: this replaces any earlier one
-        subs = [sub for node in nodes for sub in node.subs.values()]
-        self.waitset = WaitSet.of(subs, nodes[0].context) if wait == 'waitset' else None
-        takers = [(sub.topic_name in topics.STREAMS, (sub.handle, getattr(sub.handle, 'take_message', None),
-                                                      sub.msg_type, sub.raw, sub.callback)) for sub in subs]
+        named = [(topic, sub) for node in nodes for topic, sub in node.subs.items()]   # topic: the table's name
+        self.waitset = WaitSet.of([sub for _, sub in named], nodes[0].context) if wait == 'waitset' else None
+        takers = [(topic in topics.STREAMS, (sub.handle, getattr(sub.handle, 'take_message', None),
+                                             sub.msg_type, sub.raw, sub.callback)) for topic, sub in named]
         self.hot = [t for hot, t in takers if hot]      # the per-tick streams: every pass
         self.cold = [t for hot, t in takers if not hot]  # events, references: when no stream had data, or 20×/s
         if any(t[1] is None for _, t in takers):  # pragma: no cover - other rclpy versions
