@@ -26,10 +26,18 @@ def configs(law: str, *overlays: Path) -> list[str]:
     return [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / f'{law}.yaml'), *map(str, overlays)]
 
 
-def start(bag: Path, cfgs: list[str], *extra: str) -> subprocess.Popen:
-    """Start run_experiment.sh in its own process group (so a test can Ctrl-C it like a terminal would)."""
+def start(bag: Path, cfgs: list[str], *extra: str, env: dict | None = None) -> subprocess.Popen:
+    """Start run_experiment.sh in its own process group (so a test can Ctrl-C it like a terminal would), with
+    ``env`` added to the environment."""
     return subprocess.Popen(['bash', str(SCRIPT), '--bag', str(bag), *extra, *cfgs], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, start_new_session=True, env=os.environ.copy())
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True,
+                            env={**os.environ, **(env or {})})
+
+
+def shared_domain() -> dict:
+    """The environment that starts a run in this test process's own claimed domain (tests/domains.py), not in one
+    of its own: several cabinets in one domain."""
+    return {'PARASYNC_DOMAIN_ID': os.environ['ROS_DOMAIN_ID']}
 
 
 def run(bag: Path, cfgs: list[str], *extra: str, timeout: float = 180) -> subprocess.CompletedProcess:

@@ -30,6 +30,40 @@ def test_two_simultaneous_runs_do_not_see_each_other(tmp_path):
     assert len(domains) == 2
 
 
+def test_two_namespaced_cabinets_in_one_domain_each_record_their_own_run(tmp_path):
+    """``--namespace`` moves a whole cabinet (topics, services, /clock): two lock-step cabinets in ONE domain both
+    complete, each bag holds its own cabinet's topics under its namespace and equals its in-process run bit for
+    bit, and the rosbags library opens each folder and decodes every message."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    import numpy as np
+    from parasync_core.sim import runner
+    from parasync_record import analysis
+    short = gr.short_config(tmp_path, 0.03)                   # 300 ticks
+    cabinets = {'/cab1': 'sc_dc', '/cab2/left': 'apd_dc'}
+    bags = {ns: tmp_path / ns.strip('/').replace('/', '_') for ns in cabinets}
+    procs = {ns: gr.start(bags[ns], gr.configs(law, short), '--no-analysis', '--namespace', ns, env=gr.shared_domain())
+             for ns, law in cabinets.items()}
+    outs = {ns: p.communicate(timeout=180)[0] for ns, p in procs.items()}
+    store = get_typestore(Stores.ROS2_JAZZY)
+    for ns, law in cabinets.items():
+        assert procs[ns].returncode == 0, outs[ns]
+        assert f'[run] domain {os.environ["ROS_DOMAIN_ID"]},' in outs[ns]
+        info = bag_reader.inspect(bags[ns])
+        assert info.namespace == ns and set(info.recorded.values()) == {topics.resolve(t, ns) for t in topics.TYPES}
+        events = [json.loads(m) for *_, m in bag_reader.read_messages(bags[ns], topics=[topics.EVENTS])]
+        assert {e['law'] for e in events if e['event'] == 'controller_info'} == {law}    # its own controller only
+        g, r = analysis.load_run(bags[ns]), runner.run_files(gr.configs(law, short))
+        assert len(g.t) == len(r.t) == 300
+        for f in ('t', 'q_meas', 'q_ref', 'x_ref', 'command', 'applied', 'x_true', 'q_true'):
+            np.testing.assert_array_equal(getattr(g, f), getattr(r, f), err_msg=f'{ns} {f}')
+        with Reader(bags[ns]) as rb:
+            assert {c.topic for c in rb.connections} == set(info.recorded.values())
+            n = sum(1 for c, _, raw in rb.messages() if store.deserialize_cdr(raw, c.msgtype) is not None)
+            assert n == rb.message_count == info.message_count
+
+
 def test_every_script_confines_discovery_to_localhost():
     from conftest import ROOT
     env_script = (ROOT / 'scripts' / 'ros_env.sh').read_text()

@@ -46,7 +46,7 @@ from parasync_core import topics as tp
 from parasync_core import wire
 from parasync_core.params.reader import ConfigError, Reader
 from parasync_ros import graph
-from parasync_ros.params import flat_from_node, params_files, redeclare_described
+from parasync_ros.params import flat_from_node, own_sections, params_files, redeclare_described
 from parasync_ros.qos import to_rclpy
 
 from .bag_writer import BagWriter
@@ -85,9 +85,10 @@ class Recorder(Node):
         way each message is written from its subscription's callback and the loop calls ``housekeeping``.
         ``argv``: the command line (default sys.argv), whose parameter files are checked as ``parasync-sim
         --check`` checks them."""
-        super().__init__(_NAME, **kwargs)
+        argv = sys.argv if argv is None else argv
+        super().__init__(_NAME, parameter_overrides=own_sections(_NAME, argv), **kwargs)
         self.composed = composed
-        r = self._read_parameters(sys.argv if argv is None else argv)
+        r = self._read_parameters(argv)
         self.output = r('output')
         r.require('output', bool(self.output), 'the path of the .mcap bag to write', self.output)
         self.topics = list(r('topics'))

@@ -189,7 +189,8 @@ class GraphNode(Node):
     """A node with the graph's event channel and a private executor for explicit waiting loops."""
 
     def __init__(self, name: str):
-        super().__init__(name, automatically_declare_parameters_from_overrides=True)
+        super().__init__(name, automatically_declare_parameters_from_overrides=True,
+                         parameter_overrides=params.own_sections(name, sys.argv))
         self.events_pub = self.publisher(String, topics.EVENTS)
         self.activity = 0
         self.subs: dict = {}

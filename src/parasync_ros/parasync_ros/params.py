@@ -28,6 +28,26 @@ def params_files(argv: list[str]) -> list[str]:
     return files
 
 
+def namespace_of(argv: list[str]) -> str:
+    """The namespace a ROS command line gives its nodes (``-r __ns:=/ns`` or ``--remap``; '' for none)."""
+    ns, it = '', iter(argv)
+    for a in it:
+        if a in ('-r', '--remap') and (rule := next(it, '')).startswith('__ns:='):
+            ns = rule.removeprefix('__ns:=')
+    return ns.rstrip('/')
+
+
+def own_sections(node: str, argv: list[str]) -> list:
+    """Parameter overrides for a node below a namespace: rclpy matches a file's section ``controller`` to the node
+    /controller only, so /cab1/controller would get the ``/**`` sections alone. Such a node gets what the core's
+    loader merged for ``node`` (its sections over /**, as rclpy merges them for it without a namespace; a ``-p``
+    of its command line is then outranked by the files). None without a namespace or parameter files."""
+    if not namespace_of(argv) or not params_files(argv):
+        return []
+    from rclpy.parameter import Parameter
+    return [Parameter(key, value=value) for key, value in load_param_files(params_files(argv))[node].values.items()]
+
+
 def preflight(argv: list[str], node: str) -> None:
     """Load and merge the parameter files with the core's loader; exit 2 with its message on error."""
     try:
