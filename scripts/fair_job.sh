@@ -1,4 +1,19 @@
 #!/usr/bin/env bash
+# Copyright 2026 ParaSync developers
+# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+#
 # The fair comparison: tune every given law of a platform with the same budget, plants and constraints
 # (parasync-tune on a Dask LocalCluster, or --scheduler), run the paper and the tuned gains of each law through
 # the node graph (the bags are the evidence), and write one report.
@@ -19,7 +34,7 @@ tune_args=()
 while [ $# -gt 0 ]; do
   case $1 in
     --trials|--scheduler|--constraint) [ $# -ge 2 ] || usage; tune_args+=("$1" "$2"); shift 2 ;;
-    -h|--help) sed -n 2,12p "$0"; exit 0 ;;
+    -h|--help) sed -n "/^# The fair comparison/,/^set /{/^#/p}" "$0"; exit 0 ;;
     -*) echo "[fair] unknown option $1" >&2; usage ;;
     *) break ;;
   esac

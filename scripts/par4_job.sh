@@ -1,4 +1,19 @@
 #!/usr/bin/env bash
+# Copyright 2026 ParaSync developers
+# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+#
 # The Par4 job (001): set up the venv (idempotent), run the three case studies with PD, SPD and SPD–TDE through
 # the node graph (40 s at 200 Hz each, the paper's runs), and write one report in the layout of Tables 3–8 and
 # Figures 7–14 with a health table (divergence, saturation, cabinet trips).

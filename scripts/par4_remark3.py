@@ -1,3 +1,18 @@
+# Copyright 2026 ParaSync developers
+# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Remark 3 of 001 for the empty SPD row of Table 2: β₂ "selected according to trial and error, starting from 0,
 with a step size of 0.1", with K_P2 = K_P1 and K_D2 = K_D1 (the remark builds SPD on the PD gains).
 

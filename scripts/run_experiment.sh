@@ -1,4 +1,19 @@
 #!/usr/bin/env bash
+# Copyright 2026 ParaSync developers
+# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+#
 # Run one ParaSync experiment through the ROS 2 node graph and record it to MCAP.
 #
 #   scripts/run_experiment.sh [--bag DIR] [--namespace /NS] [--overwrite] [--no-analysis] [--keep-going] CONFIG.yaml ...
@@ -45,7 +60,7 @@ while [ $# -gt 0 ]; do
     --overwrite) overwrite=1; shift ;;
     --no-analysis) analysis=0; shift ;;
     --keep-going) keep_going=1; shift ;;
-    -h|--help) sed -n 2,18p "$0"; exit 0 ;;
+    -h|--help) sed -n "/^# Run one ParaSync/,/^set /{/^#/p}" "$0"; exit 0 ;;
     -*) echo "[run] unknown option $1" >&2; usage ;;
     *) configs+=("$(realpath -m -- "$1")"); shift ;;
   esac

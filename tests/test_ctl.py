@@ -1,3 +1,18 @@
+# Copyright 2026 ParaSync developers
+# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """parasync-ctl operates a running cabinet found by its bag or its domain: status, get/set a parameter, a fault,
 e-stop and re-enable, each answered the way the nodes answer (a refusal exits 1 with the node's reason)."""
 import json
@@ -61,3 +76,39 @@ def test_operating_a_running_par4_cabinet(tmp_path):
     assert names.index('fault_injected') < names.index('estop') < names.index('amplifiers_enabled'), names
     changed = [e for e in events if e['event'] == 'parameters_changed']
     assert changed and 'gains.pd.kp' in json.dumps(changed[0]), changed
+
+
+def test_ctl_reaches_one_of_two_cabinets_in_one_domain_by_its_namespace(tmp_path):
+    """Two Par4 cabinets under /left and /right in ONE domain: --namespace sets the gain of the one it names, the
+    other keeps its own, a namespace without a cabinet has no service, and each bag records only its own change."""
+    long = gr.short_config(tmp_path, 120.0, **{'graph.progress_every': 0.2})
+    cfgs = [str(CONFIG / 'par4_sim.yaml'), str(CONFIG / 'laws' / 'pd.yaml'), str(CONFIG / 'par4_realtime.yaml'),
+            str(long)]
+    domain = gr.shared_domain()['PARASYNC_DOMAIN_ID']
+    runs = {ns: gr.start(tmp_path / ns, cfgs, '--no-analysis', '--namespace', f'/{ns}', env=gr.shared_domain())
+            for ns in ('left', 'right')}
+    try:
+        for ns in runs:
+            gr.wait_for_progress(tmp_path / f'{ns}.logs' / 'plant.log', min_lines=2)
+        on = ('--domain', domain)
+        kp = 'gains.pd.kp=[60.0, 55.0, 53.5, 40.0]'
+        assert ctl(*on, '--namespace', '/left', 'set', 'controller', kp).returncode == 0
+        got = {ns: ctl(*on, '--namespace', f'/{ns}', 'get', 'controller', 'gains.pd.kp') for ns in runs}
+        assert {ns: g.stdout.strip() for ns, g in got.items()} == \
+            {'left': '[60.0, 55.0, 53.5, 40.0]', 'right': '[55.0, 55.0, 53.5, 40.0]'}, got
+        status = ctl(*on, '--namespace', '/right', 'status')
+        assert status.returncode == 0 and 'amplifiers [OK]' in status.stdout, status.stdout + status.stderr
+        none = subprocess.run([venv_bin('parasync-ctl'), '--timeout', '3', *on, '--namespace', '/nowhere', 'estop'],
+                              capture_output=True, text=True, timeout=120)
+        assert none.returncode == 1 and '/nowhere/plant/estop: no such service' in none.stderr, none.stderr
+        bad = ctl(*on, '--namespace', 'left', 'estop')
+        assert bad.returncode == 2 and 'namespace' in bad.stderr
+    finally:
+        for p in runs.values():
+            gr.ctrl_c(p)
+        outs = {ns: p.communicate(timeout=120)[0] for ns, p in runs.items()}
+    for ns, p in runs.items():
+        assert p.returncode == 130, outs[ns]
+        events = [json.loads(m) for *_, m in bag_reader.read_messages(tmp_path / ns, topics=[topics.EVENTS])]
+        changed = [e for e in events if e['event'] == 'parameters_changed']
+        assert bool(changed) == (ns == 'left'), (ns, changed)

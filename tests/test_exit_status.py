@@ -1,3 +1,18 @@
+# Copyright 2026 ParaSync developers
+# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The exit status says how a run ended: 0 only when it completed with the amplifiers enabled throughout, 4 when
 it completed but the cabinet disabled them (the first stop printed: tick, time, reason, motor), in-process and
 through the graph alike (tests/test_faults_table.py: a tripped graph run, every way a run can be ended); a job counts

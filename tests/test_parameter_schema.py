@@ -1,3 +1,18 @@
+# Copyright 2026 ParaSync developers
+# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The parameter declarations are the one schema: ``parasync-sim --check`` accepts a configuration exactly when
 every node of the graph (plant, controller, trajectory, recorder) starts with it, and refuses it with the message a
 node gives. Hypothesis mutates one declared key (any node's, any platform's, shared or in a node section) to

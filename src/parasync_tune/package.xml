@@ -17,6 +17,7 @@
   <exec_depend>parasync_core</exec_depend>
   <exec_depend>parasync_record</exec_depend>
 
+  <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
