@@ -112,12 +112,13 @@ def graph(ticks: int | None, tmp: Path, name: str, overrides: dict) -> dict:
     """The default experiment (SC–DC, recorder on) through the graph with ``overrides`` of graph.*; ticks/s of
     the plant's loop, CPU cores the graph's processes used over the run, and whether the bag is complete."""
     import resource
+    from parasync_core import topics
     from parasync_record import bag_reader
     lines = ['/**:', '  ros__parameters:'] + ([f'    duration: {ticks * 1e-4!r}'] if ticks else [])
     lines += ['    graph:'] + [f'      {k}: {v}' for k, v in overrides.items()] if overrides else []
     over = tmp / f'{name}.yaml'
     over.write_text('\n'.join(lines) + '\n' if len(lines) > 2 else '{}\n')
-    bag = tmp / f'{name}.mcap'
+    bag = tmp / name                  # the run's bag folder
     before, t0 = resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
     out = subprocess.run(['bash', str(ROOT / 'scripts' / 'run_experiment.sh'), '--no-analysis', '--bag', str(bag),
                           str(ROOT / 'config' / 'tapmp_sim.yaml'), str(ROOT / 'config' / 'laws' / 'sc_dc.yaml'),
@@ -127,7 +128,7 @@ def graph(ticks: int | None, tmp: Path, name: str, overrides: dict) -> dict:
     if out.returncode or not m:
         raise RuntimeError(f'graph run {name} failed ({out.returncode}):\n{out.stdout[-2000:]}{out.stderr[-2000:]}')
     published: dict[str, int] = {}
-    for _, _, _, msg in bag_reader.read_messages(bag, topics=['/parasync/events']):
+    for _, _, _, msg in bag_reader.read_messages(bag, topics=[topics.EVENTS]):
         ev = json.loads(msg)
         if ev['event'] == 'published':
             for t, c in ev['counts'].items():
@@ -161,7 +162,7 @@ def recorder(count: int, tmp: Path) -> float:
     """Messages per second the recorder (its own process, reliable readers) takes from an unpaced publisher
     (count ticks × 2 messages), and how many of them are in the bag."""
     e = env()
-    bag = tmp / 'rec.mcap'
+    bag = tmp / 'rec'
     rec = subprocess.Popen([str(BIN / 'recorder_node'), '--ros-args', '-p', f'output:={bag}',
                             '-p', 'expect_nodes:=[fake]', '-p', 'timeout:=20.0'], env=e,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -170,9 +171,10 @@ def recorder(count: int, tmp: Path) -> float:
                    check=True, timeout=600, stdout=subprocess.DEVNULL)
     rec.wait(timeout=600)
     wall = time.perf_counter() - t0
+    from parasync_core import topics
     from parasync_record import bag_reader
     counts = bag_reader.topic_counts(bag)
-    streams = counts.get('/joint_states', 0) + counts.get('/clock', 0)
+    streams = counts.get(topics.JOINT_STATES, 0) + counts.get(topics.CLOCK, 0)
     return sum(counts.values()) / wall, streams
 
 
@@ -189,7 +191,7 @@ def analysis(ticks: int, tmp: Path) -> tuple[float, int]:
     r = reference_arrays(dataclasses.replace(cfg.reference, ticks=ticks), 'numba')
     ts = TimeSeries(r.t, r.q + 1e-6, r.q, r.qd, r.qdd, r.x, r.xd, r.xdd, r.q * 0, r.q * 0, r.x,
                     {'rig': {'L1': 0.09}, 'platform': cfg.plant.platform.name, 'servo_period': 1e-4})
-    bag = tmp / 'big.mcap'
+    bag = tmp / 'big'
     write_timeseries_bag(ts, bag, 'sc_dc', chunk_size=500)
     n = sum(bag_reader.topic_counts(bag).values())
     t0 = time.perf_counter()

@@ -22,7 +22,7 @@
 #   e.g. scripts/fair_job.sh config/tuning/tapmp.yaml apd_dc sc_dc
 #        scripts/fair_job.sh config/tuning/par4.yaml pd spd spd_tde
 #
-# Leaves bags/fair-<date-time>/: tune_<law>/ (tuned.yaml, report.md, trials), <law>_{paper,tuned}.mcap,
+# Leaves bags/fair-<date-time>/: tune_<law>/ (tuned.yaml, report.md, trials), <law>_{paper,tuned}/ (bag folders),
 # report/ (parasync-analyze of every bag) and fair.md. Exit status: non-zero if a step failed (named).
 set -euo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
@@ -64,9 +64,9 @@ for law in "${laws[@]}"; do
   [ $status -eq 0 ] || [ $status -eq 3 ] || { echo "[fair] tuning $law failed (exit $status)" >&2; exit $status; }
   mapfile -t files < <("$py" -m parasync_tune.fair files "$tuning" "$law" "$run/$law.yaml")
   echo "=== graph runs of $law: paper gains, tuned gains ==="
-  graph "$run/${law}_paper.mcap" "${files[@]}"
+  graph "$run/${law}_paper" "${files[@]}"
   if [ -f "$run/tune_$law/tuned.yaml" ]; then           # exit 3: no candidate met the constraints
-    graph "$run/${law}_tuned.mcap" "${files[@]}" "$run/tune_$law/tuned.yaml"
+    graph "$run/${law}_tuned" "${files[@]}" "$run/tune_$law/tuned.yaml"
   fi
   progress_done
 done

@@ -20,7 +20,8 @@
 #   scripts/main_job.sh [--jobs N] [CONFIG.yaml ...]   extra configs are appended to config/tapmp_sim.yaml;
 #                                                      N runs at a time (default: one per usable CPU)
 #
-# Leaves bags/<date-time>/{apd_dc,sc_dc}.mcap and bags/<date-time>/report/ (report.md, summary.json/csv, figures).
+# Leaves bags/<date-time>/{apd_dc,sc_dc}/ (rosbag2 bag folders) and bags/<date-time>/report/ (report.md,
+# summary.json/csv, figures).
 set -euo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -40,10 +41,10 @@ sep() { local IFS='|'; echo "$*"; }
   "$(sep sc_dc "$root/config/tapmp_sim.yaml" "$root/config/laws/sc_dc.yaml" "${extra[@]}")"
 progress_start 2
 for law in apd_dc sc_dc; do
-  job "$law" "$run/$law.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/$law.mcap" \
+  job "$law" "$run/$law.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/$law" \
     "$root/config/tapmp_sim.yaml" "$root/config/laws/$law.yaml" "${extra[@]}"
 done
 jobs_wait
 echo "=== report ==="
-"$root/.venv/bin/parasync-analyze" "$run/apd_dc.mcap" "$run/sc_dc.mcap" -o "$run/report"
+"$root/.venv/bin/parasync-analyze" "$run/apd_dc" "$run/sc_dc" -o "$run/report"
 echo "main job done: bags and report in $run"

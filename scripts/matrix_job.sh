@@ -23,7 +23,7 @@
 # and writes the same bags (parasync-sim --bag; bit-for-bit the graph's numbers). N cells at a time (default: one
 # per usable CPU). Extra configs are appended to every run (e.g. a /** duration overlay). Every cell's
 # configuration is validated before the first starts. Leaves bags/matrix-<date-time>/ with
-# <platform>_<case>_<law>.mcap (+ .log) and matrix/ (matrix.md, matrix.json, matrix.csv).
+# <platform>_<case>_<law>/ (bag folders, + .log) and matrix/ (matrix.md, matrix.json, matrix.csv).
 set -euo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -60,12 +60,12 @@ progress_start ${#cells[@]}
 for c in "${cells[@]}"; do
   IFS='|' read -r -a f <<< "$c"
   if [ $inprocess -eq 1 ]; then
-    job "${f[0]}" "$run/${f[0]}.log" "$root/.venv/bin/parasync-sim" --engine numba "${f[@]:1}" --bag "$run/${f[0]}.mcap"
+    job "${f[0]}" "$run/${f[0]}.log" "$root/.venv/bin/parasync-sim" --engine numba "${f[@]:1}" --bag "$run/${f[0]}"
   else
-    job "${f[0]}" "$run/${f[0]}.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/${f[0]}.mcap" \
+    job "${f[0]}" "$run/${f[0]}.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/${f[0]}" \
       "${f[@]:1}"
   fi
-  bags+=("$run/${f[0]}.mcap")
+  bags+=("$run/${f[0]}")
 done
 jobs_wait
 echo "=== matrix ==="

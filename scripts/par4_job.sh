@@ -21,7 +21,8 @@
 #   scripts/par4_job.sh [--jobs N] [CONFIG.yaml ...]   extra configs are appended to every run (e.g. a shorter
 #                                                      duration); N runs at a time (default: one per usable CPU)
 #
-# Leaves bags/par4-<date-time>/{case1,case2,case3}_{pd,spd,spd_tde}.mcap (+ .logs) and bags/par4-<date-time>/report/.
+# Leaves bags/par4-<date-time>/{case1,case2,case3}_{pd,spd,spd_tde}/ (bag folders, + .logs) and
+# bags/par4-<date-time>/report/.
 # Every run's configuration is validated before the first starts.
 set -euo pipefail
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST  # DDS discovery never leaves this machine (also in ros_env.sh)
@@ -48,8 +49,8 @@ done
 progress_start ${#runs[@]}
 for r in "${runs[@]}"; do
   IFS='|' read -r -a f <<< "$r"
-  job "${f[0]}" "$run/${f[0]}.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/${f[0]}.mcap" "${f[@]:1}"
-  bags+=("$run/${f[0]}.mcap")
+  job "${f[0]}" "$run/${f[0]}.log" "$root/scripts/run_experiment.sh" --no-analysis --bag "$run/${f[0]}" "${f[@]:1}"
+  bags+=("$run/${f[0]}")
 done
 jobs_wait
 echo "=== report ==="

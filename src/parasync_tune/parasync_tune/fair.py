@@ -20,7 +20,7 @@
     python -m parasync_tune.fair report RUN LAW [LAW …]                write RUN/fair.md
     (scripts/fair_job.sh calls both)
 
-RUN holds ``tune_<law>/`` (the tunings) and ``<law>_paper.mcap``, ``<law>_tuned.mcap`` (the graph runs: the
+RUN holds ``tune_<law>/`` (the tunings) and ``<law>_paper/``, ``<law>_tuned/`` (the graph runs' bags: the
 evidence). ``RUN/fair.md`` gets, per law, the paper and the tuned gains on the perturbed plants (from the
 tunings) and on the nominal plant through the graph (from the bags, encoder readings, :mod:`parasync_core.metrics`);
 then every law's best feasible candidate at the same ripple — the first law's paper ripple and twice it — so that
@@ -80,7 +80,7 @@ def report(run: Path, laws: list[str]) -> list[str]:
             if r is None:
                 rows.append([law, name, 'no feasible candidate'] + [''] * 6)
                 continue
-            bag = run / f'{law}_{name}.mcap'
+            bag = run / f'{law}_{name}'          # the run's bag folder
             g = bag_stats(bag, stat) if bag.exists() else None
             rows.append([law, name, fmt(r['objective'] * scale, '.3g'), fmt(r['ripple'], '.3g'),
                          f'{fmt(r["gain_margin_db"], ".1f")} / {fmt(r["phase_margin_deg"], ".0f")}',
