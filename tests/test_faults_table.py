@@ -40,6 +40,7 @@ import pytest
 import graph_runs as gr
 from conftest import CONFIG, ROOT, venv_bin
 from parasync_ros import fastdds_shm
+from parasync_core import topics
 from parasync_record import bag_reader
 
 BASE = str(CONFIG / 'tapmp_sim.yaml')
@@ -103,13 +104,14 @@ def cmd(ctx: Ctx, *argv: str) -> Result:
     return finish(start(ctx, list(argv)))
 
 
-def script(ctx: Ctx, *args: str, bag: str = 'run/x.mcap') -> Result:
+def script(ctx: Ctx, *args: str, bag: str = 'run/x') -> Result:
     bag_path = ctx.tmp / bag
     return finish(start(ctx, ['bash', SCRIPT, '--bag', str(bag_path), *args]), logs_of(bag_path))
 
 
 def logs_of(bag: Path) -> Path:
-    return bag.with_name(bag.name.removesuffix('.mcap') + '.logs')
+    """The logs beside a run's bag folder."""
+    return bag.with_name(bag.name + '.logs')
 
 
 def record(logs: Path, timeout: float = 120) -> dict:
@@ -131,7 +133,7 @@ def last_tick(log: Path) -> int:
 def graph_run(ctx: Ctx, duration: float, deployment: str = 'composed', *more: str, lines: int = 1) -> tuple:
     """A run script started on a run of ``duration`` s with progress every 0.2 s, once the plant has logged
     ``lines`` progress lines; (process, bag, logs)."""
-    bag = ctx.run / 'x.mcap'
+    bag = ctx.run / 'x'
     cfg = ctx.short(duration, **{'graph.progress_every': 0.2, 'graph.deployment': deployment})
     p = start(ctx, ['bash', SCRIPT, '--no-analysis', '--bag', str(bag), BASE, cfg, *more])
     gr.wait_for_progress(logs_of(bag) / 'plant.log', min_lines=lines)
@@ -151,7 +153,7 @@ class Shared:
 
     @property
     def bag(self) -> Path:
-        return self.dir / 'run.mcap'
+        return self.dir / 'run'
 
     def unchanged(self) -> bool:
         return digest(self.dir) == self.hashes
@@ -171,8 +173,7 @@ def shared(tmp_path_factory) -> Shared:
     (d / '.run.lock').mkdir()
     (d / '.run.lock' / 'pid').write_text(str(dead.pid))
     ctx = Ctx(d, None)
-    res = finish(start(ctx, ['bash', SCRIPT, '--bag', str(d / 'run.mcap'), BASE, ctx.short(0.05)]),
-                 logs_of(d / 'run.mcap'))
+    res = finish(start(ctx, ['bash', SCRIPT, '--bag', str(d / 'run'), BASE, ctx.short(0.05)]), logs_of(d / 'run'))
     shutil.rmtree(d / 'in')
     shutil.rmtree(d / 'cwd')
     return Shared(d, res, digest(d))
@@ -201,18 +202,30 @@ def live_lock(c: Ctx) -> Result:
 def under_a_file(c: Ctx) -> Result:
     c.run.mkdir()
     (c.run / 'afile').write_bytes(OLD)
-    return script(c, BASE, c.short(), bag='run/afile/sub/x.mcap')
+    return script(c, BASE, c.short(), bag='run/afile/sub/x')
 
 
-def directory_bag(c: Ctx) -> Result:
-    (c.run / 'dir.mcap').mkdir(parents=True)
-    return script(c, BASE, c.short(), bag='run/dir.mcap')
+def foreign_folder(*options: str) -> Callable[[Ctx], Result]:
+    """A folder at the bag's path that no run made (it holds another file): refused, --overwrite or not."""
+    def act(c: Ctx) -> Result:
+        (c.run / 'dir').mkdir(parents=True)
+        (c.run / 'dir' / 'notes.txt').write_bytes(OLD)
+        return script(c, *options, BASE, c.short(), bag='run/dir')
+    return act
+
+
+def bag_folder(c: Ctx) -> Path:
+    """A bag folder as a run leaves it, its storage file holding OLD."""
+    c.run.mkdir()
+    (c.run / 'x').mkdir()
+    (c.run / 'x' / 'x_0.mcap').write_bytes(OLD)
+    return c.run / 'x'
 
 
 def sim_existing(option: str, name: str) -> Callable[[Ctx], Result]:
     def act(c: Ctx) -> Result:
         c.run.mkdir()
-        target = c.run / (name if name.endswith(('.npz', '.mcap')) else name + '.npz')
+        target = c.run / (name if name.endswith('.npz') else name + '.npz')
         target.write_bytes(OLD)
         return cmd(c, venv_bin('parasync-sim'), option, str(c.run / name), BASE, c.short())
     return act
@@ -264,9 +277,7 @@ def unequal_runs(c: Ctx) -> Result:
 
 
 def recorder_existing(c: Ctx) -> Result:
-    c.run.mkdir()
-    (c.run / 'x.mcap').write_bytes(OLD)
-    return cmd(c, venv_bin('recorder_node'), '--ros-args', '-p', f"output:={c.run / 'x.mcap'}")
+    return cmd(c, venv_bin('recorder_node'), '--ros-args', '-p', f'output:={bag_folder(c)}')
 
 
 def sim_trip(c: Ctx) -> Result:
@@ -292,7 +303,7 @@ def signalled(how: str) -> Callable[[Ctx], Result]:
 
 def background_sigint(c: Ctx) -> Result:
     """The script as a background job of a non-interactive shell (SIGINT ignored on entry), SIGINT to its pid."""
-    bag = c.run / 'x.mcap'
+    bag = c.run / 'x'
     cfg = c.short(8.0, **{'graph.progress_every': 0.2})
     p = start(c, ['bash', '-c', 'bash "$@" & wait $!', 'sh', SCRIPT, '--no-analysis', '--bag', str(bag), BASE, cfg])
     gr.wait_for_progress(logs_of(bag) / 'plant.log')
@@ -303,7 +314,7 @@ def background_sigint(c: Ctx) -> Result:
 
 def background_sigint_at_once(c: Ctx) -> Result:
     """The same, SIGINT as soon as the script runs (in its checks, or, on a fast machine, already supervising)."""
-    bag = c.run / 'x.mcap'
+    bag = c.run / 'x'
     p = start(c, ['bash', '-c', 'bash "$@" & wait $!', 'sh', SCRIPT, '--no-analysis', '--bag', str(bag), BASE,
                   c.short(8.0)])
     pid = started_script(p.pid)
@@ -390,8 +401,8 @@ def full_disk(c: Ctx) -> Result:
     res = in_namespace(c, f'set -u; mount -t tmpfs -o size=24m tmpfs {disk} || exit 97\n'
                        f'( while [ "$(cat {disk}/x.logs/plant.log 2>/dev/null | grep -c "tick ")" -lt 3 ]; do\n'
                        f'    sleep 0.05; done; dd if=/dev/zero of={disk}/filler bs=64k 2>/dev/null ) &\n'
-                       f'bash {SCRIPT} --bag {disk}/x.mcap {BASE} {cfg} {flush}; rc=$?\n'
-                       f'wait; mkdir {copy}; cp -a {disk}/x.mcap {disk}/x.logs {copy}/; exit $rc\n')
+                       f'bash {SCRIPT} --bag {disk}/x {BASE} {cfg} {flush}; rc=$?\n'
+                       f'wait; mkdir {copy}; cp -a {disk}/x {disk}/x.logs {copy}/; exit $rc\n')
     res.logs = copy / 'x.logs'
     return res
 
@@ -401,14 +412,15 @@ def no_room(c: Ctx) -> Result:
     disk = c.run / 'disk'
     disk.mkdir(parents=True)
     return in_namespace(c, f'mount -t tmpfs -o size=8m tmpfs {disk} || exit 97\n'
-                        f'bash {SCRIPT} --bag {disk}/x.mcap {BASE} {c.short()}; rc=$?\n'
+                        f'bash {SCRIPT} --bag {disk}/x {BASE} {c.short()}; rc=$?\n'
                         f'[ -z "$(ls -A {disk})" ] || {{ echo "written: $(ls -A {disk})"; exit 98; }}; exit $rc\n')
 
 
 # -- after-checks on the run folder --------------------------------------------------------------------------
 def bag_closed(c: Ctx, r: Result) -> None:
-    info = bag_reader.inspect(c.run / 'x.mcap')
-    assert not info.truncated and info.counts.get('/joint_states', 0) > 0
+    info = bag_reader.inspect(c.run / 'x')
+    assert not info.truncated and info.counts.get(topics.JOINT_STATES, 0) > 0
+    assert (c.run / 'x' / 'metadata.yaml').is_file()                       # closed: rosbag2's metadata written
 
 
 def bag_and_report(c: Ctx, r: Result) -> None:
@@ -417,15 +429,15 @@ def bag_and_report(c: Ctx, r: Result) -> None:
 
 
 def bag_truncated(c: Ctx, r: Result) -> None:
-    info = bag_reader.inspect(c.run / 'x.mcap')
-    assert info.truncated and info.counts.get('/joint_states', 0) > 0
+    info = bag_reader.inspect(c.run / 'x')
+    assert info.truncated and info.counts.get(topics.JOINT_STATES, 0) > 0
 
 
 def bag_readable_to_last_chunk(c: Ctx, r: Result) -> None:
     from parasync_record import analysis
-    info = bag_reader.inspect(c.run / 'copy' / 'x.mcap')
-    assert info.truncated and info.counts['/joint_states'] > 0
-    assert analysis.analyse(c.run / 'copy' / 'x.mcap')['ended'].startswith('truncated at tick')
+    info = bag_reader.inspect(c.run / 'copy' / 'x')
+    assert info.truncated and info.counts[topics.JOINT_STATES] > 0
+    assert analysis.analyse(c.run / 'copy' / 'x')['ended'].startswith('truncated at tick')
     assert 'stopped writing' in (r.logs / 'cabinet.log').read_text(errors='replace')
 
 
@@ -433,7 +445,7 @@ def shared_complete(c: Ctx, r: Result) -> None:
     from parasync_record import analysis
     d = c.shared.dir
     assert not (d / '.run.lock').exists() and (d / 'run.report' / 'report.md').exists()
-    assert analysis.analyse(d / 'run.mcap')['ended'] == 'complete'
+    assert analysis.analyse(d / 'run')['ended'] == 'complete'
     assert list((d / 'run.logs' / 'ros').iterdir()), 'rcl logs belong to the run'
 
 
@@ -498,13 +510,18 @@ CASES = [
     Case('missing file', lambda c: script(c, BASE, str(c.tmp / 'in' / 'nope.yaml')), 2, 'nope.yaml: cannot read'),
     Case('not UTF-8', lambda c: script(c, BASE, c.file('bad.yaml', b'\xff\xfe plant')), 2, 'not UTF-8 text'),
     # the command line and the output paths (exit 2, one line naming the path or option, nothing written)
-    Case('existing bag', lambda c: script(c, BASE, c.short(), bag=str(c.shared.bag)), 2, 'run.mcap exists'),
+    Case('existing bag', lambda c: script(c, BASE, c.short(), bag=str(c.shared.bag)), 2, 'run exists'),
+    Case('existing bag named by its .mcap', lambda c: script(c, BASE, c.short(), bag=f'{c.shared.bag}.mcap'), 2,
+         'run exists'),
     Case('existing logs', existing('x.logs'), 2, 'x.logs exists'),
     Case('existing report', existing('x.report'), 2, 'x.report exists'),
     Case('existing recorder file', existing('x.recorder.yaml'), 2, 'x.recorder.yaml exists'),
     Case('bag of a live run', live_lock, 2, f'is being written by another run (pid {os.getpid()})'),
     Case('bag under a file', under_a_file, 2, "cannot write the bag's directory"),
-    Case('bag is a directory', directory_bag, 2, 'is a directory'),
+    Case('bag folder not a run\'s', foreign_folder(), 2, 'dir exists'),
+    Case('bag folder not a run\'s, --overwrite', foreign_folder('--overwrite'), 2, "dir is not a run's bag folder"),
+    Case('--namespace not a namespace', lambda c: script(c, '--namespace', 'cab1', BASE, c.short()), 2,
+         "[run] --namespace: namespace 'cab1': expected /name"),
     Case('no room for the bag', no_room, 2, 'KiB free on its file system', needs_mount=True),
     Case('unknown option', lambda c: cmd(c, 'bash', SCRIPT, '--frobnicate', BASE), 2,
          '[run] unknown option --frobnicate'),
@@ -513,7 +530,8 @@ CASES = [
     Case('no configuration', lambda c: cmd(c, 'bash', SCRIPT), 2, 'usage:'),
     Case('parasync-sim --save exists', sim_existing('--save', 'x.npz'), 2, 'x.npz: exists'),
     Case('parasync-sim --save, .npz added', sim_existing('--save', 'x'), 2, 'x.npz: exists'),
-    Case('parasync-sim --bag exists', sim_existing('--bag', 'x.mcap'), 2, 'x.mcap: exists'),
+    Case('parasync-sim --bag exists', lambda c: cmd(c, venv_bin('parasync-sim'), '--bag', str(bag_folder(c)), BASE,
+                                                    c.short()), 2, 'x: exists'),
     Case('parasync-sim --bag under a file', sim_under_a_file, 2, 'afile is not a directory'),
     Case('parasync-analyze -o a file', analyze_out(False), 2, 'exists and is not a directory'),
     Case('parasync-analyze -o under a file', analyze_out(True), 2, 'afile is not a directory'),
@@ -641,6 +659,6 @@ def made_by_the_run(run: Path) -> list[str]:
     """What is in a refused case's run folder besides what the case put there (files holding OLD, the directories
     it made, the lock of a live run naming this test process)."""
     old = hashlib.sha256(OLD).hexdigest()
-    placed_dirs = {'dir.mcap', '.x.lock', 'disk'}
+    placed_dirs = {'dir', 'x', '.x.lock', 'disk'}
     return [k for k, v in snapshot(run).items()
             if not (v == old or (v == 'dir' and k in placed_dirs) or k == '.x.lock/pid')]

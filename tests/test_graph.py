@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
-from parasync_core import metrics, platforms, topics, wire
+from parasync_core import bagpaths, metrics, platforms, topics, wire
 from parasync_core.sim import runner
 from parasync_core.sim.reference import reading_before
 from parasync_record import analysis, bag_reader
@@ -102,8 +102,9 @@ def test_bag_opens_in_rosbags_and_every_message_decodes_alike_there_with_rclpy_a
     info = bag_reader.inspect(bag)
     origin = info.time_origin_ns
     store = get_typestore(Stores.EMPTY)
-    with open(bag, 'rb') as f:
+    with open(bagpaths.storage(bag), 'rb') as f:
         assert make_reader(f).get_header().profile == 'ros2'
+    assert bagpaths.storage(bag) == bag.with_suffix('') / f'{bag.stem}_0.mcap'      # <run>.mcap names the folder
     n = 0
     with Reader(bag) as r:
         for c in r.connections:

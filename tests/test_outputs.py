@@ -36,21 +36,26 @@ def test_overwrite_replaces_the_old_run_bag_logs_and_report(tmp_path, short):
     runs = tmp_path / 'runs'
     (runs / 'run.report').mkdir(parents=True)
     (runs / 'run.report' / 'stale.md').write_text('from the old run')
-    (runs / 'run.mcap').write_bytes(OLD)
-    done = gr.run(runs / 'run.mcap', [*BASE, short], '--overwrite', timeout=180)
+    (runs / 'run').mkdir()                                               # the old run's bag folder
+    (runs / 'run' / 'run_0.mcap').write_bytes(OLD)
+    (runs / 'run' / 'metadata.yaml').write_bytes(OLD)
+    done = gr.run(runs / 'run', [*BASE, short], '--overwrite', timeout=180)
     assert done.returncode == 0, done.stdout
-    assert analysis.load_run(runs / 'run.mcap').t.size == 200
-    assert analysis.analyse(runs / 'run.mcap')['ended'] == 'complete'      # the recorder's own record
+    assert analysis.load_run(runs / 'run').t.size == 200
+    assert analysis.analyse(runs / 'run')['ended'] == 'complete'      # the recorder's own record
+    assert b'rosbag2_bagfile_information' in (runs / 'run' / 'metadata.yaml').read_bytes()
     assert not (runs / 'run.report' / 'stale.md').exists() and (runs / 'run.report' / 'report.md').exists()
     assert not (runs / '.run.lock').exists()
 
 
-def test_the_bag_writer_never_opens_an_existing_file(tmp_path):
-    path = tmp_path / 'run.mcap'
-    path.write_bytes(OLD)
-    with pytest.raises(FileExistsError):
-        BagWriter(path)
-    assert path.read_bytes() == OLD
+def test_the_bag_writer_never_writes_into_an_existing_folder(tmp_path):
+    path = tmp_path / 'run'
+    path.mkdir()
+    (path / 'run_0.mcap').write_bytes(OLD)
+    for given in (path, tmp_path / 'run.mcap'):
+        with pytest.raises(FileExistsError):
+            BagWriter(given)
+    assert [(p.name, p.read_bytes()) for p in path.iterdir()] == [('run_0.mcap', OLD)]
 
 
 def test_new_file_names_what_is_wrong():

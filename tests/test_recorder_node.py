@@ -34,6 +34,7 @@ import pytest
 
 pytest.importorskip('rclpy')
 
+from parasync_core import bagpaths  # noqa: E402
 from parasync_core import topics as tp  # noqa: E402
 from parasync_record import bag_reader as br  # noqa: E402
 from parasync_record.qos import offered_profile  # noqa: E402
@@ -93,7 +94,7 @@ def wait_for_messages(path: Path, n: int, timeout: float = PATIENCE) -> br.BagIn
     end = time.monotonic() + timeout
     info = None
     while time.monotonic() < end:
-        if path.exists() and path.stat().st_size > 0:
+        if (file := bagpaths.storage(path)).is_file() and file.stat().st_size > 0:
             info = br.inspect(path)
             if info.counts.get(tp.CLOCK, 0) >= n:
                 return info

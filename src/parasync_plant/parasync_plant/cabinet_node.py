@@ -25,7 +25,7 @@ process of its own, as in the separate deployment.
 
     ros2 run parasync_plant cabinet_node --ros-args --params-file config/<platform>_sim.yaml … --params-file rec.yaml
 
-(``rec.yaml``: ``recorder: {ros__parameters: {output: bags/x/run.mcap}}``, as scripts/run_experiment.sh writes it).
+(``rec.yaml``: ``recorder: {ros__parameters: {output: bags/x/run}}``, as scripts/run_experiment.sh writes it).
 """
 from __future__ import annotations
 

@@ -31,7 +31,7 @@ from .analysis import AnalysisError, load_run
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 1:
-        print('usage: python -m parasync_record.outcome BAG.mcap', file=sys.stderr)
+        print('usage: python -m parasync_record.outcome BAG', file=sys.stderr)
         return 2
     try:
         events = load_run(args[0]).meta.get('cabinet_events', [])

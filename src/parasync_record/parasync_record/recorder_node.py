@@ -15,7 +15,7 @@
 
 """The recorder node: every graph topic, serialized bytes as received, into one rosbag2-compatible MCAP bag.
 
-Parameters: ``output`` (.mcap path, required; parent directories are created), ``topics`` (default: all of
+Parameters: ``output`` (the bag folder, required; parent directories are created), ``topics`` (default: all of
 :data:`parasync_core.topics.TYPES`), ``stop_on_complete`` (true), ``expect_nodes`` (plant, controller,
 trajectory), ``timeout`` (30 s of wall time without any message → close and exit), ``chunk_size`` (bytes),
 ``queue_depth`` (10000: reader history per topic, whatever the topic's own depth), ``stream_reliability``
@@ -105,7 +105,7 @@ class Recorder(Node):
         self.composed = composed
         r = self._read_parameters(argv)
         self.output = r('output')
-        r.require('output', bool(self.output), 'the path of the .mcap bag to write', self.output)
+        r.require('output', bool(self.output), 'the bag folder to write', self.output)
         self.topics = list(r('topics'))
         self.stop_on_complete = r('stop_on_complete')
         self.expect_nodes = list(r('expect_nodes'))
@@ -387,7 +387,7 @@ def endpoint_profile(q) -> dict[str, Any]:
 
 
 def main() -> None:
-    """Console script ``recorder_node``: ``recorder_node --ros-args -p output:=run.mcap``."""
+    """Console script ``recorder_node``: ``recorder_node --ros-args -p output:=bags/run``."""
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _on_signal)
     graph.main(_NAME, Recorder, Recorder.run, signals=False)

@@ -30,7 +30,8 @@ from .bag_writer import DEFAULT_CHUNK_SIZE
 DEFAULT_QUEUE_DEPTH = 10000         # reader history per topic: ≥ 3 s of the graph's ≈ 3,000 messages/s per topic
 
 RECORDER = Declarations.of([
-    Param('output', 'string', '', '', 'path of the .mcap bag to write (required)'),
+    Param('output', 'string', '', '', 'the bag folder to write (required; rosbag2 layout: <name>/<name>_0.mcap and '
+          'metadata.yaml; refused if it exists)'),
     Param('topics', 'string_array', tuple(tp.TYPES), '', 'topics to record', choices=tuple(tp.TYPES)),
     Param('stop_on_complete', 'bool', True, '', 'close and exit once every expected node announced its counts and '
           'they are all recorded'),
