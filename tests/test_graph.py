@@ -42,7 +42,7 @@ def graph_run(request, tmp_path_factory):
     law, deployment, wait = request.param
     tmp = tmp_path_factory.mktemp(f'{law}-{deployment}-{wait}')
     cfgs = gr.configs(law, gr.short_config(tmp, 0.15, **{'graph.deployment': deployment, 'graph.wait': wait}))
-    bag = tmp / f'{law}.mcap'
+    bag = tmp / law                                    # the run's bag folder
     done = gr.run(bag, cfgs)
     assert done.returncode == 0, done.stdout
     return bag, cfgs, done.stdout
@@ -104,7 +104,7 @@ def test_bag_opens_in_rosbags_and_every_message_decodes_alike_there_with_rclpy_a
     store = get_typestore(Stores.EMPTY)
     with open(bagpaths.storage(bag), 'rb') as f:
         assert make_reader(f).get_header().profile == 'ros2'
-    assert bagpaths.storage(bag) == bag.with_suffix('') / f'{bag.stem}_0.mcap'      # <run>.mcap names the folder
+    assert bagpaths.storage(bag) == bagpaths.storage(f'{bag}.mcap') == bag / f'{bag.name}_0.mcap'
     n = 0
     with Reader(bag) as r:
         for c in r.connections:

@@ -31,6 +31,7 @@ import warnings
 from pathlib import Path
 
 import pytest
+import yaml
 
 pytest.importorskip('rclpy')
 
@@ -175,11 +176,14 @@ def test_recorder_stops_by_itself_with_every_message(tmp_path):
     assert json.loads(meta['counts'])[tp.CLOCK] == N
     rb = info.rosbag2
     assert rb['message_count'] == 2 * N + len(events)
-    assert {t['topic_metadata']['name']: t['message_count'] for t in rb['topics_with_message_count']} == \
-        info.counts
+    assert {tp.table_name(t['topic_metadata']['name']): t['message_count'] for t in rb['topics_with_message_count']} \
+        == info.counts
+    # metadata.yaml beside the .mcap: the same BagMetadata
+    meta_yaml = (bagpaths.folder(out) / 'metadata.yaml').read_text()
+    assert yaml.safe_load(meta_yaml) == {'rosbag2_bagfile_information': rb}
     # offered QoS as the publishers' endpoints report it (discovery carries no history or depth; the project's
     # table would say keep_last 1000), every topic with a publisher, the recorder's own events writer included
-    offered = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
+    offered = {tp.table_name(t['topic_metadata']['name']): t['topic_metadata']['offered_qos_profiles']
                for t in rb['topics_with_message_count']}
     assert offered[tp.JOINT_STATES] == offered[tp.CLOCK] == [offered_profile('unknown', 0, 'reliable', 'volatile')]
     assert offered[tp.EVENTS] == [offered_profile('unknown', 0, 'reliable', 'transient_local')]
