@@ -21,6 +21,7 @@ classes in-process, on rclpy, from the very command line the run script gives th
 from __future__ import annotations
 
 import math
+import shutil
 import sys
 
 import pytest
@@ -140,8 +141,8 @@ def scenario(platform: str):
 def assert_check_agrees_with_the_nodes(tmp_path, monkeypatch, platform, node, key, section, value):
     mangled = tmp_path / 'mangled.yaml'
     mangled.write_text(yaml.safe_dump({section: {'ros__parameters': nest(key, value)}}))
-    bag = tmp_path / 'schema.mcap'
-    bag.unlink(missing_ok=True)
+    bag = tmp_path / 'schema'                  # the recorder's bag folder, made afresh by each call
+    shutil.rmtree(bag, ignore_errors=True)
     out = tmp_path / 'out.yaml'
     out.write_text(yaml.safe_dump({'recorder': {'ros__parameters': {'output': str(bag)}}}))
     files = [str(f) for f in BASES[platform]] + [str(mangled)]
