@@ -66,9 +66,8 @@ def small_bag(tmp_path_factory):
     from parasync_record.export import write_timeseries_bag
     tmp = tmp_path_factory.mktemp('bag')
     cfgs = gr.configs('sc_dc', gr.short_config(tmp, 0.02))
-    path = tmp / 'small.mcap'
-    write_timeseries_bag(runner.run_files(cfgs), path, 'sc_dc', cfgs)
-    return path.read_bytes()
+    folder = write_timeseries_bag(runner.run_files(cfgs), tmp / 'small', 'sc_dc', cfgs)
+    return (folder / 'small_0.mcap').read_bytes()
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
