@@ -5,7 +5,7 @@
 # per servo cycle, its output DAC counts (16 bit, ±32767 ↔ ±10 V) through a current amplifier (A/V) into the
 # motor (N/A). K_T = 3e-5 compensates the model in full when u_d is read in counts (kg·counts/s²) and one DAC
 # count is 1/(1e7 · 3e-5) = 3.33 mN: K_f = 10.92 N/A at 1 A/V. The two factors the paper leaves open
-# (K_f·k_a and the velocity unit) are fitted to Tables 4–6 in config/pmac/fitted.yaml (config/pmac/fit/report.md).
+# (K_f·k_a and the velocity unit) are fitted to Tables 4–6 in config/pmac/fit/calibrated.yaml (config/pmac/fit/report.md).
 plant:
   ros__parameters:
     drive_chain:
