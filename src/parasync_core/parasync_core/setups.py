@@ -201,10 +201,17 @@ class PlantSetup:
     ticks: int
     scenario: str = ''
     engine: str = 'numpy'
+    command_unit: str = ''    # what one command unit is ('N', 'DAC counts'): :func:`command_unit_of`
 
     @property
     def n_joints(self) -> int:
         return self.platform.n_joints
+
+    def run_info(self) -> dict:
+        """What the analysis and the reports need of the rig (JSON): the platform's ``run_info`` of the body, the
+        command unit and the reference (the fields of the path NamedTuple)."""
+        return {**self.platform.run_info(self.params.body), 'command_unit': self.command_unit,
+                'reference': {k: float(v) for k, v in self.trajectory._asdict().items()}}
 
     @property
     def servo_period(self) -> float:
@@ -214,6 +221,11 @@ class PlantSetup:
     def effort_limit(self) -> list[float]:
         """Largest effort the amplifiers apply per joint [N or N·m] (r τ_max)."""
         return [r * lim for r, lim in zip(self.params.ratio, self.params.limit)]
+
+
+def command_unit_of(r: Reader, platform: Platform) -> str:
+    """The unit of one command as the plant's configuration says (``Platform.command_unit``), else the platform's."""
+    return platform.command_unit(r) if platform.command_unit else platform.units.command
 
 
 def faults_from(r: Reader, n: int) -> tuple[Fault, ...]:
@@ -261,7 +273,7 @@ def plant_from(flat: Flat) -> PlantSetup:
     path = platform.path(r)
     platform.check_path(r, path)
     setup = PlantSetup(platform, params, safety_from(r, n), path, r('seed'), r('start'), r('duration'),
-                       ticks_of(r), r('scenario'), r('engine'))
+                       ticks_of(r), r('scenario'), r('engine'), command_unit_of(r, platform))
     r.check_unknown()
     return setup
 

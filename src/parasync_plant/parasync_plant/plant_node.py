@@ -159,7 +159,7 @@ class PlantNode(graph.GraphNode):
                    f'{self.g.mode}, tick {k}', self.platform.name, kv({'tick': k, **servo})),
             Status(ok if st['enabled'] else err, 'parasync/plant: amplifiers',
                    'enabled' if st['enabled'] else f"disabled: {st['trip']}", self.platform.name,
-                   kv({'enabled': st['enabled'], 'trip': st['trip']})),
+                   kv({'enabled': st['enabled'], 'trip': st['trip'], 'command_unit': self.setup.command_unit})),
             Status(warn if self.cabinet.warning.any() else ok, 'parasync/plant: following error',
                    f'max |q_d − q| [{self.platform.units.joint}]', self.platform.name,
                    kv(dict(zip(self.names, st['max_following_error'])))),
@@ -232,7 +232,7 @@ class PlantNode(graph.GraphNode):
         self.event('run_info', servo_period=self.ts, ticks=self.setup.ticks, n_joints=self.setup.n_joints,
                    platform=self.platform.name, scenario=self.setup.scenario, effort_limit=self.setup.effort_limit,
                    seed=self.setup.seed, mode=self.g.mode, sources=params.params_files(sys.argv),
-                   rig=self.platform.run_info(self.setup.params.body))
+                   rig=self.setup.run_info())
 
     def run(self) -> None:
         self.handshake()

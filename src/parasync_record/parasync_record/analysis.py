@@ -337,6 +337,11 @@ def platform_of(ts: TimeSeries) -> str:
     return platform(ts.meta.get('platform')).name
 
 
+def command_unit(ts: TimeSeries) -> str:
+    """What one command of the run is: the plant's configuration says (run_info's rig), else the platform's unit."""
+    return (ts.meta.get('rig') or {}).get('command_unit') or platform(ts.meta.get('platform')).units.command
+
+
 def errors_of(ts: TimeSeries) -> metrics.ErrorSeries:
     """Tracking, synchronization and — where the platform reports them and the bag has the task reference —
     task-space errors of a loaded run."""
@@ -372,8 +377,10 @@ def analyse_timeseries(ts: TimeSeries, series: bool = False) -> dict:
                             platform(ts.meta.get('platform')).divergence)
     health['trips'] = [e.get('reason') for e in events if e.get('event') == 'amplifiers_disabled']
     usage = platform(ts.meta.get('platform')).drive_usage
-    out['drive'] = None if usage is None else usage(ts.applied, ts.q_meas, Ts, ts.meta.get('rig') or {})
-    out.update({'platform': platform_of(ts), 'scenario': ts.meta.get('scenario', ''), 'health': health})
+    rig = ts.meta.get('rig') or {}
+    out['drive'] = None if usage is None else usage(ts.applied, ts.q_meas, Ts, rig)
+    out.update({'platform': platform_of(ts), 'scenario': ts.meta.get('scenario', ''), 'health': health,
+                'rig': rig, 'command_unit': command_unit(ts)})
     out.update({'law': ts.meta.get('law', 'unknown'), 'ticks': int(len(ts.t)), 'duration': len(ts.t) * Ts,
                 'servo_period': Ts, 'path': ts.meta.get('path'), 'truncated': ts.meta.get('truncated', False),
                 'ended': ts.meta.get('ended', 'complete'),
@@ -392,7 +399,8 @@ def analyse(path: str | Path, series: bool = False) -> dict:
     ticks · Ts; under 'true' the same statistics of the true state ({'ticks': ticks covered, groups…}; None for a
     bag without /parasync/truth).
 
-    Also servo_period, path, truncated, warnings, alignment, platform, scenario and health
+    Also servo_period, path, truncated, warnings, alignment, platform, scenario, rig (run_info's: what the
+    analysis needs of the rig, its reference), command_unit (what one command is: 'N', 'DAC counts') and health
     (:func:`parasync_core.metrics.health` plus the cabinet's trips); with ``series=True`` the
     :class:`~parasync_core.metrics.ErrorSeries` under 'series' (encoders) and 'true_series' (true state, or None),
     the loaded TimeSeries under 'timeseries' (for figures; not JSON-serializable).

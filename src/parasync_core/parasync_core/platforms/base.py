@@ -71,6 +71,7 @@ class Platform:
     stats: tuple[str, ...] = ('std', 'mae', 'rmse')   # the error statistics its paper reports
     law_units: Callable | None = None              # Reader → the LawUnits its gains are written in (None: SI)
     drive_usage: Callable | None = None            # (applied, q_meas, Ts, rig info) → the drives' load (JSON), or None
+    command_unit: Callable | None = None           # plant Reader → the command's unit (None: units.command)
     extra: dict = field(default_factory=dict)
 
     @property

@@ -72,7 +72,7 @@ def run(cfg: RunConfig, engine: str = 'numpy', reference: Reference | None = Non
             'scenario': ps_setup.scenario, 'effort_limit': ps_setup.effort_limit,
             'command_limit': cfg.controller.command_limit, 'servo_period': ps_setup.servo_period,
             'source': 'in-process', 'engine': engine, 'events': cab.events, 'cabinet': cab.status(),
-            'rig': platform.run_info(ps_setup.params.body)}
+            'rig': ps_setup.run_info()}
     return TimeSeries(ref.t, rec.q_meas, ref.q, ref.qd, ref.qdd, ref.x, ref.xd, ref.xdd, rec.command, rec.applied,
                       rec.x_true, rec.q_true, meta=meta)
 

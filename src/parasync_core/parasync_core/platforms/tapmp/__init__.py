@@ -59,4 +59,5 @@ PLATFORM = Platform(
     plant_body=params.plant_body, path=params.path_from, geometry=params.geometry_from, model=params.model_from,
     command_mass_matrix=params.command_mass_matrix, check_path=params.check_path, check_poses=params.check_poses,
     run_info=run_info, report=report, task_errors=task_errors, stats=('std', 'mae'), law_units=params.law_units,
+    command_unit=params.command_unit,
 )

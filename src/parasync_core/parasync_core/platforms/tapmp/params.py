@@ -97,6 +97,11 @@ def force_per_unit(r: Reader) -> float:
     return volts * r('drive_chain.amps_per_volt') * r('drive_chain.newtons_per_amp')
 
 
+def command_unit(r: Reader) -> str:
+    """'DAC counts' with a DAC-volts stage in the drive chain (``drive_chain.volts_per_unit`` > 0), else 'N'."""
+    return 'DAC counts' if r('drive_chain.volts_per_unit') > 0.0 else 'N'
+
+
 def plant_body(r: Reader) -> tuple:
     """(body, amplifier gain κ, limit f_max, gear ratio 1, encoder LSB): a linear motor takes force commands."""
     kappa = force_per_unit(r)
