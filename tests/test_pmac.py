@@ -21,12 +21,14 @@ import numpy as np
 import pytest
 import yaml
 
+from parasync_core import metrics, topics
 from parasync_core.control.controller import Controller, Reference
 from parasync_core.params.reader import ConfigError, Overlay
+from parasync_core.platforms.tapmp import paper
 from parasync_core.setups import load_run
 from parasync_core.sim import runner
-from parasync_record import analysis, sim_cli
-from parasync_tune import calibrate_cli
+from parasync_record import analysis, bag_reader, export, report, sim_cli
+from parasync_tune import calibrate_cli, calibrate_targets
 
 from conftest import CONFIG
 
@@ -123,3 +125,107 @@ def test_the_shipped_fit_validates_and_reproduces_its_recorded_metrics():
         assert got[c['law']][c['group']][c['stat']][c['axis'] - 1] == pytest.approx(c['fitted'], rel=1e-6), c['cite']
     assert record['rms_log_ratio'] < record['base_rms_log_ratio']
     assert all(p['inside'] for p in record['plausibility'])
+
+
+# --- the report of an experiment run: Tables 4–6 beside the printed values; the command unit from the files ----
+
+def _law(law: str, duration: float) -> Overlay:
+    return Overlay(f'{law} {duration}', {'/**': {'ros__parameters': {'duration': duration}},
+                                         'controller': {'ros__parameters': {'law': law}}})
+
+
+@pytest.fixture(scope='module')
+def experiment_bags(tmp_path_factory):
+    """0.2 s of the fitted experiment (APD–DC and SC–DC) in process, exported as the graph records it."""
+    tmp = tmp_path_factory.mktemp('experiment')
+    return [export.write_timeseries_bag(runner.run(load_run([*PMAC, str(FIT / 'calibrated.yaml'), _law(law, 0.2)]),
+                                                   'numba'), tmp / f'{law}.mcap', law) for law in ('apd_dc', 'sc_dc')]
+
+
+def test_the_printed_tables_have_one_source_the_targets_file_names_it():
+    """config/pmac/tables_4_6.yaml names the paper layout's table set; the cells are the report's printed values."""
+    t = calibrate_targets.load_targets(CONFIG / 'pmac' / 'tables_4_6.yaml')
+    assert len(t.cells) == 36 and t.basis == 'encoders' and set(t.plausible) == {
+        'plant.drive_chain.newtons_per_amp', 'controller.units.velocity_time'}
+    for c in t.cells:
+        assert c.value == pytest.approx(paper.printed(c.law, c.group, c.stat)[c.axis] * 1e-6, rel=1e-15), c.cite
+    assert paper.printed('sc_dc', 'tracking', 'mae') == [1.17, 1.43, 1.21]           # Table 4, Proposed, MAE
+    assert [c.cite for c in t.cells if c.axis == 0][:2] == ['Table 4, APD–DC, STD', 'Table 4, APD–DC, MAE']
+
+
+def test_a_targets_file_naming_no_published_set_is_refused(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('published: tapmp.tables_9_9\n', encoding='utf-8')
+    with pytest.raises(ConfigError, match=r'bad\.yaml: published'):
+        calibrate_targets.load_targets(bad)
+
+
+def test_the_printed_reductions_are_those_of_the_printed_cells():
+    """Tables 4–6's last rows are 100 (1 − b/a) of the unrounded cells: within what rounding a and b to 0.005 moves
+    it, 100 (0.005/a + 0.005 b/a²) (e.g. Table 5's STD q1: 70.05 from the printed cells, 70.01 printed), so the
+    report quotes the printed rows rather than recomputing them."""
+    for (group, _, _), laws in paper.PRINTED_4_6.items():
+        for stat in ('std', 'mae'):
+            a, b = np.array(laws['apd_dc'][stat]), np.array(laws['sc_dc'][stat])
+            bound = 100.0 * (0.005 / a + 0.005 * b / a ** 2) + 0.005
+            got = metrics.reduction_percent(a, b)
+            assert np.all(np.abs(got - paper.REDUCTIONS_4_6[group][stat]) <= bound), (group, stat)
+
+
+def test_an_experiment_runs_report_shows_tables_4_to_6_beside_the_printed_values(experiment_bags, tmp_path):
+    runs = [analysis.analyse(b) for b in experiment_bags]
+    res = report.write_report(runs, tmp_path / 'rep', figures=False)
+    md = (tmp_path / 'rep' / 'report.md').read_text(encoding='utf-8')
+    assert 'Table 4. Experimental comparison of the tracking error for each motor' in md
+    assert 'Table 5. Experimental' in md and 'Table 6. Experimental' in md and 'Table 1.' not in md
+    apd, sc = runs
+    tables = res['markdown_tables'].split('**Table ')[1:]                     # Tables 4, 5, 6 in this order
+    for table, group in zip(tables, ('tracking', 'synchronization', 'task'), strict=True):
+        for a, row in ((apd, 'APD–DC'), (sc, 'Proposed (SC–DC)')):
+            want = [f'{p:.2f} / **{v * 1e6:.2f}**' for s in ('std', 'mae')
+                    for p, v in zip(paper.printed(a['law'], group, s), a[group][s])]
+            assert '| ' + ' | '.join([row, *want]) + ' |' in table.splitlines(), (group, row)
+    red = metrics.reduction_percent(np.array(apd['tracking']['mae']), np.array(sc['tracking']['mae']))
+    assert f'71.88 / **{red[0]:.2f}**' in md                                       # Table 4's q1 MAE reduction
+    summary = json.loads((tmp_path / 'rep' / 'summary.json').read_text(encoding='utf-8'))
+    assert summary['paper_tables'] == 'Tables 4–6' and summary['basis'] == 'encoders'
+    assert summary['printed']['values']['task']['sc_dc']['mae'] == [1.43, 0.32, 10.17]
+    assert '## The true state' in md
+
+
+def test_a_simulation_runs_report_keeps_tables_1_to_3(tmp_path):
+    """The default reference (0.4 Hz, Section 5.2) is not the experiment's: Tables 1–3, nothing printed beside."""
+    ts = runner.run(load_run([str(CONFIG / 'tapmp_sim.yaml'), _law('sc_dc', 0.05)]), 'numba')
+    assert not paper.is_experiment(ts.meta['rig']['reference'])
+    res = report.write_report([analysis.analyse_timeseries(ts)], tmp_path / 'rep', figures=False)
+    assert 'Table 1. Tracking error of each motor' in res['markdown_tables'] and ' / **' not in res['markdown_tables']
+
+
+def test_the_command_unit_follows_the_drive_chain(experiment_bags, tmp_path):
+    """DAC counts when plant.drive_chain.volts_per_unit > 0, else N: in the setup, the bag's run_info, the
+    analysis, summary.json and the report's runs table."""
+    assert load_run(_with()).plant.command_unit == 'DAC counts'
+    assert load_run([str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml')]).plant.command_unit == 'N'
+    no_dac = {'plant': {'ros__parameters': {'drive_chain': {'volts_per_unit': 0.0}}}}
+    assert load_run(_with(no_dac)).plant.command_unit == 'N'
+    a = analysis.analyse(experiment_bags[1])
+    assert a['command_unit'] == 'DAC counts' and a['rig']['command_unit'] == 'DAC counts'
+    report.write_report([a], tmp_path / 'rep', figures=False)
+    summary = json.loads((tmp_path / 'rep' / 'summary.json').read_text(encoding='utf-8'))
+    assert summary['runs'][0]['command_unit'] == 'DAC counts'
+    assert '| 0.2 | DAC counts | complete |' in (tmp_path / 'rep' / 'report.md').read_text(encoding='utf-8')
+
+
+@pytest.mark.graph
+def test_the_graph_reports_the_command_unit_on_diagnostics_and_the_experiment_tables(tmp_path):
+    """A 0.05 s graph run of the PMAC experiment: /diagnostics' amplifiers status says DAC counts, and the
+    analysis run_experiment.sh writes is laid out as Tables 4–6."""
+    import graph_runs as gr
+    bag = tmp_path / 'pmac.mcap'
+    done = gr.run(bag, [*PMAC, str(CONFIG / 'laws' / 'sc_dc.yaml'), str(gr.short_config(tmp_path, 0.05))])
+    assert done.returncode == 0, done.stdout
+    amps = [kv for _, _, _, d in bag_reader.read_messages(bag, topics=[topics.DIAGNOSTICS])
+            for s in d.status if s.name == 'parasync/plant: amplifiers' for kv in [dict(s.values)]]
+    assert amps and all(kv['command_unit'] == 'DAC counts' for kv in amps)
+    md = (tmp_path / 'pmac.report' / 'report.md').read_text(encoding='utf-8')
+    assert 'Table 4. Experimental comparison' in md and '1.17 / **' in md

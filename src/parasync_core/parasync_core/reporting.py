@@ -62,7 +62,7 @@ ALL_STATS = ('std', 'mae', 'rmse')
 MAX_PLOT_POINTS = 20000
 #: the provenance of a run in summary.json
 RUN_KEYS = ('law', 'path', 'ticks', 'duration', 'servo_period', 'truncated', 'warnings', 'alignment', 'mode',
-            'servo', 'cabinet_events')
+            'servo', 'cabinet_events', 'command_unit')
 
 
 # ------------------------------------------------------------------------------------------------------ runs
@@ -231,30 +231,43 @@ def md_table(head: Sequence[str], rows: Iterable[Sequence[Any]], align: str | No
             + ['| ' + ' | '.join(str(c) for c in row) + ' |' for row in rows])
 
 
+#: a table's printed values beside a row's: (the row — a Run, or a reduction of :func:`reductions` —, the statistic)
+#: → the published values in display units (or %), None where the paper has none
+Beside = Callable[[Any, str], 'Sequence[float] | None']
+
+
+def cells(values: Sequence[float] | None, n: int, factors: Sequence[float], spec: str,
+          printed: Sequence[float] | None = None, beside: bool = False) -> list[str]:
+    """A row's cells of one statistic: ``values`` × ``factors`` formatted ('—' if None); with ``beside``,
+    'printed / **ours**' ('—' where nothing is printed)."""
+    ours = ['—'] * n if values is None else [fmt(x * f, spec) for x, f in zip(values, factors)]
+    if not beside:
+        return ours
+    theirs = ['—'] * n if printed is None else [fmt(float(p), spec) for p in printed]
+    return [f'{p} / **{o}**' for p, o in zip(theirs, ours)]
+
+
 def stats_table(runs: Sequence[Run], group: str, platform: Platform, stats: Sequence[str], title: str,
-                first: str = 'Control strategy', reds: Sequence[dict] = (), spec: str = '.2f') -> str:
+                first: str = 'Control strategy', reds: Sequence[dict] = (), spec: str = '.2f',
+                beside: Beside | None = None) -> str:
     """One error group as a Markdown table: a row per run and per reduction, a column per statistic and axis, in
-    display units (the unit in the title when the columns share it, else in each column); '' if no run has it."""
+    display units (the unit in the title when the columns share it, else in each column); with ``beside`` each
+    cell is 'printed / **ours**'; '' if no run has the group."""
     n = width(runs, group)
     if n == 0:
         return ''
     ax = axes(platform, group, n)
     unit = ax[0].display if len({a.display for a in ax}) == 1 else None
     head = [first] + [f'{s.upper()} {a.name}' + ('' if unit else f' ({a.display})') for s in stats for a in ax]
-    rows = []
-    for r in runs:
-        cells = [r.label]
-        for s in stats:
-            v = r.values(group, s)
-            cells += ['—'] * n if v is None else [fmt(x * a.factor, spec) for x, a in zip(v, ax)]
-        rows.append(cells)
-    for red in reds:
-        cells = [f"Reduction (%) ({red['label']} compared with {red['vs']})"]
-        for s in stats:
-            v = red.get(group, {}).get(s)
-            cells += ['—'] * n if v is None else [fmt(x, spec) for x in v]
-        rows.append(cells)
-    note = ' STD with N − 1.' if 'std' in stats else ''
+    factors, ones = [a.factor for a in ax], [1.0] * n
+    shown = beside is not None
+    rows = [[r.label] + [c for s in stats
+                         for c in cells(r.values(group, s), n, factors, spec, beside(r, s) if shown else None, shown)]
+            for r in runs]
+    rows += [[f"Reduction (%) ({red['label']} compared with {red['vs']})"]
+             + [c for s in stats for c in cells(red.get(group, {}).get(s), n, ones, spec,
+                                                beside(red, s) if shown else None, shown)] for red in reds]
+    note = (' STD with N − 1.' if 'std' in stats else '') + (' Printed / **ParaSync**.' if shown else '')
     lines = [f'**{title}**' + (f' ({unit})' if unit else '') + '.' + note, '', *md_table(head, rows)]
     return '\n'.join(lines) + '\n'
 
@@ -263,12 +276,13 @@ Item = tuple[Sequence[str], Any]   # (the row's key cells, e.g. (label,) or (cas
 
 
 def runs_markdown(items: Sequence[Item], keys: Sequence[str]) -> list[str]:
-    """'## Runs': per run (payload: its analyse() dict) the bag, ticks, servo period, duration and how it ended
-    (complete, stopped and why, truncated at a tick)."""
-    head = [*keys, 'Bag', 'Ticks', 'Ts [s]', 'Duration [s]', 'Ended']
+    """'## Runs': per run (payload: its analyse() dict) the bag, ticks, servo period, duration, what one command
+    is (its unit: the plant's configuration's) and how it ended (complete, stopped and why, truncated at a tick)."""
+    head = [*keys, 'Bag', 'Ticks', 'Ts [s]', 'Duration [s]', 'Command unit', 'Ended']
     rows = [[*k, s.get('path') or '—', s.get('ticks'), f"{s.get('servo_period'):g}", f"{s.get('duration'):g}",
-             s.get('ended') or ('truncated' if s.get('truncated') else 'complete')] for k, s in items]
-    return ['## Runs', '', *md_table(head, rows, 'l' * len(keys) + 'lrrrl')]
+             s.get('command_unit') or '—', s.get('ended') or ('truncated' if s.get('truncated') else 'complete')]
+            for k, s in items]
+    return ['## Runs', '', *md_table(head, rows, 'l' * len(keys) + 'lrrrll')]
 
 
 def health_markdown(items: Sequence[Item], keys: Sequence[str], platform: Platform) -> str:

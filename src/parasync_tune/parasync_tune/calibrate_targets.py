@@ -26,6 +26,10 @@ A targets file (YAML) names the published cells, each with its table and row::
     plausible:                       # optional: the range a fitted key may have on the named hardware, and why
       plant.drive_chain.newtons_per_amp: {range: [5.0, 100.0], why: 'ironless linear motors: tens of N/A'}
 
+or, instead of source, basis, scale and targets, ``published: <platform>.<name>``: a table set its paper layout
+keeps (``Platform.report.PUBLISHED``; ``tapmp.tables_4_6``: 000's Tables 4–6, the numbers the TAPMP report prints
+beside an experiment run's), so the printed numbers have one source.
+
 Each evaluation runs every law of the file through the whole experiment in process (the compiled core, the base
 files + the law + the candidate), and the residual of a cell is the log ratio
 
@@ -46,6 +50,7 @@ import numpy as np
 import yaml
 from scipy.optimize import least_squares
 
+from parasync_core import platforms
 from parasync_core.params.reader import ConfigError, Overlay
 from parasync_core.setups import load_run
 from parasync_core.sim import runner
@@ -90,6 +95,8 @@ def load_targets(path: str | Path) -> Targets:
         doc = yaml.safe_load(Path(path).read_text(encoding='utf-8'))
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(f'{path}: {exc}') from None
+    if isinstance(doc, dict) and 'published' in doc:
+        doc = {**published(path, doc['published']), 'plausible': doc.get('plausible')}
     if not isinstance(doc, dict) or not isinstance(doc.get('targets'), list) or not doc['targets']:
         raise ConfigError(f'{path}: expected a mapping with a non-empty list "targets"')
     basis, scale = doc.get('basis', 'encoders'), doc.get('scale', 1.0)
@@ -107,6 +114,18 @@ def load_targets(path: str | Path) -> Targets:
         cells += [Cell(str(t.get('law')), t['group'], t['stat'], j, float(v) * scale, str(t.get('cite', '')))
                   for j, v in enumerate(values)]
     return Targets(str(path), str(doc.get('source', '')), basis, tuple(cells), dict(doc.get('plausible') or {}))
+
+
+def published(path: str | Path, name: object) -> dict:
+    """The table set ``<platform>.<name>`` of a platform's paper layout; ConfigError naming the file if none."""
+    platform, _, table = str(name).partition('.')
+    try:
+        tables = getattr(platforms.get(platform).report, 'PUBLISHED', {})
+    except (KeyError, ImportError):
+        tables = {}
+    if table not in tables:
+        raise ConfigError(f'{path}: published: {name!r} is no published table set (<platform>.<name>)')
+    return tables[table]
 
 
 class TargetTwin:
