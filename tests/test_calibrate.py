@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from parasync_core.setups import load_run
+from parasync_core.sim import plant as pl
 from parasync_core.sim import runner
 from parasync_record.export import write_timeseries_bag
 from parasync_tune import calibrate, calibrate_cli
@@ -33,6 +34,7 @@ BASE = [str(CONFIG / 'tapmp_sim.yaml'), str(CONFIG / 'laws' / 'sc_dc.yaml')]
 HIDDEN = {'plant.body.m2': 2.09, 'plant.viscous[1]': 0.33, 'plant.viscous[2]': 1.1, 'plant.viscous[3]': 0.4,
           'plant.force_per_command_unit': 0.97, 'plant.command_delay': 2}
 NOISE = 3.0e-8
+LSB = 1.0e-7          # the base's encoder (config/tapmp_sim.yaml)
 FIT = [a for k in HIDDEN for a in ('--fit', k)]
 
 
@@ -139,3 +141,69 @@ def test_a_bag_of_another_rig_or_an_existing_output_is_refused(rig, tmp_path, ca
     assert calibrate_cli.main([str(tmp_path / 'none.mcap'), '--base', *BASE, '--fit', 'plant.body.m2', '-o',
                                str(tmp_path / 'c')]) == 2
     assert 'none.mcap' in capsys.readouterr().err
+
+
+# --- the twin's start from the bag ---------------------------------------------------------------------------------
+
+#: the rig of :data:`HIDDEN` switched on at rest, off the reference by a few µm, while the reference moves
+START = [3.04e-6, -2.07e-6, 4.03e-6]
+AT_REST = '/**: {ros__parameters: {start: at_rest}}\n'
+
+
+def test_a_start_offset_moves_the_true_joints_at_t0_by_exactly_that(tmp_path):
+    """q(0) = q_start + Δq, q̇(0) = q̇_start + Δq̇ (the plant's state solved for them), on and off the trajectory."""
+    for start in ('on_trajectory', 'at_rest'):
+        off = tmp_path / f'{start}.yaml'
+        off.write_text(f'/**: {{ros__parameters: {{start: {start}}}}}\nplant:\n  ros__parameters:\n'
+                       f'    start_offset: {START}\n    start_velocity_offset: [1.0e-3, 0.0, -2.0e-3]\n')
+        setup = load_run([*BASE, str(off)]).plant
+        y = pl.start_state(setup).view.y
+        q, qd = pl.joint_state(setup, y[:3], y[3:])
+        q_start, qd_start = pl.start_joints(setup)
+        np.testing.assert_allclose(q - q_start, START, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(qd - qd_start, [1e-3, 0.0, -2e-3], rtol=0, atol=1e-10)
+        assert (qd_start == 0).all() == (start == 'at_rest')
+
+
+@pytest.fixture(scope='module')
+def rig_off_start(tmp_path_factory):
+    """The hidden rig of :func:`rig`, started at rest and :data:`START` off the reference, exported; the twin's base:
+    the default files, told only that the cabinet started at rest."""
+    d = tmp_path_factory.mktemp('rig_off')
+    short, rest = d / 'short.yaml', d / 'rest.yaml'
+    short.write_text('/**: {ros__parameters: {duration: 0.5}}\n')
+    rest.write_text(AT_REST)
+    hidden = d / 'hidden.yaml'
+    hidden.write_text('plant:\n  ros__parameters:\n    body: {m2: 2.09}\n    viscous: [0.33, 1.1, 0.4]\n'
+                      '    force_per_command_unit: 0.97\n    command_delay: [2, 2, 2]\n'
+                      f'    noise_std: {NOISE}\n    seed: 7\n    start_offset: {START}\n')
+    ts = runner.run(load_run([*BASE, str(short), str(rest), str(hidden)]), 'numba')
+    return write_timeseries_bag(ts, d / 'rig.mcap', 'sc_dc'), [*BASE, str(short), str(rest)], ts
+
+
+def test_a_twin_started_from_the_bag_recovers_the_rig_and_where_it_started(rig_off_start, tmp_path):
+    bag, base, ts = rig_off_start
+    assert np.abs(ts.q_true[0] - ts.q_ref[0]).max() > 10 * LSB and np.abs(ts.qd_ref[0]).min() > 0.02   # off, moving
+    out = tmp_path / 'cal'
+    assert calibrate_cli.main([str(bag), '--base', *base, *FIT, '--start-from-bag', '-o', str(out)]) == 0
+    record = json.loads((out / 'calibration.json').read_text(encoding='utf-8'))
+    v = record['values']
+    for key, true in HIDDEN.items():
+        assert v[key] == pytest.approx(true, rel=0.02), key
+    for j in range(3):
+        assert abs(v[f'plant.start_offset[{j + 1}]'] - START[j]) < LSB                 # within the resolution
+        assert abs(v[f'plant.start_velocity_offset[{j + 1}]']) < LSB / 0.1             # at rest: 0 m/s
+    guessed = [record['base'][f'plant.start_velocity_offset[{j + 1}]'] for j in range(3)]
+    assert max(map(abs, guessed)) > 10 * LSB / 0.1                                    # the bag's estimate, refined
+    check = record['closed_loop']
+    for group, bag_mae in check['bag'].items():
+        np.testing.assert_allclose(check['twin'][group], bag_mae, rtol=0.01, err_msg=group)
+    assert 'start_offset' in (out / 'calibrated.yaml').read_text(encoding='utf-8')
+
+
+def test_start_from_bag_with_the_start_also_named_is_refused(rig_off_start, tmp_path, capsys):
+    bag, base, _ = rig_off_start
+    out = tmp_path / 'cal'
+    assert calibrate_cli.main([str(bag), '--base', *base, '--fit', 'plant.start_offset[1]', '--bound',
+                               'plant.start_offset[1]=-1e-5:1e-5', '--start-from-bag', '-o', str(out)]) == 2
+    assert 'start_offset[1]' in capsys.readouterr().err and not out.exists()

@@ -91,6 +91,10 @@ PLANT = Declarations.of([
           'joint', low=0, high=MAX_DELAY, size=JOINTS),
     Param('noise_std', 'double', 0.0, 'q', 'encoder noise before quantization, standard deviation', low=0.0,
           high=1.0),
+    Param('start_offset', 'double_array', 0.0, 'q', 'true joint positions at t = 0 minus the start\'s (q_d(0)): a '
+          'rig that starts off the reference', low=-0.1, high=0.1, size=JOINTS),
+    Param('start_velocity_offset', 'double_array', 0.0, 'q/s', 'true joint velocities at t = 0 minus the start\'s '
+          '(q̇_d(0) on the trajectory, 0 at rest)', low=-10.0, high=10.0, size=JOINTS),
     Param('safety.following_warning', 'double_array', math.inf, 'q', 'warning level of the following error '
           '|q_d − q| (PMAC Ixx12)', low=0.0, open_low=True, size=JOINTS, finite=False),
     Param('safety.following_fatal', 'double_array', math.inf, 'q', 'fatal level: amplifiers disabled (PMAC Ixx11)',
@@ -202,6 +206,8 @@ class PlantSetup:
     scenario: str = ''
     engine: str = 'numpy'
     command_unit: str = ''    # what one command unit is ('N', 'DAC counts'): :func:`command_unit_of`
+    start_offset: tuple = ()               # Δq(0) [q] of the true joints from the start's (empty: none)
+    start_velocity_offset: tuple = ()      # Δq̇(0) [q/s]
 
     @property
     def n_joints(self) -> int:
@@ -273,7 +279,8 @@ def plant_from(flat: Flat) -> PlantSetup:
     path = platform.path(r)
     platform.check_path(r, path)
     setup = PlantSetup(platform, params, safety_from(r, n), path, r('seed'), r('start'), r('duration'),
-                       ticks_of(r), r('scenario'), r('engine'), command_unit_of(r, platform))
+                       ticks_of(r), r('scenario'), r('engine'), command_unit_of(r, platform),
+                       tuple(r('start_offset')), tuple(r('start_velocity_offset')))
     r.check_unknown()
     return setup
 

@@ -14,7 +14,7 @@
 # limitations under the License.
 
 """Calibrate a twin from a recorded bag: fit named unknowns of the plant so that the twin, driven open loop by the
-bag's commands from its configured start, reads what the rig's encoders read.
+bag's commands from its configured start (or the bag's: "The start" below), reads what the rig's encoders read.
 
 Output error, by bounded least squares (``scipy.optimize.least_squares``, trust-region reflective):
 
@@ -43,9 +43,18 @@ amplifiers, friction, the platform's dynamics — the kernels the rig's stand-in
 a model that lacks something drifts open loop, and its mean squared residual grows with the horizon.
 :attr:`Calibration.follows`: the last stage's mean r² is at most :data:`DRIFT` times the first's.
 
-The twin starts where its configuration says (``start``: on the trajectory with its velocity, or at rest): a bag
-that starts elsewhere needs a configuration that says so. Unmodelled effects make an open-loop twin drift; the
-fit's residual then stays far above the noise level, and ``horizon`` must be cut to where the twin can follow.
+**The start.** The twin starts where its configuration says (``start``: on the trajectory with its velocity, or at
+rest; moved by ``plant.start_offset`` Δq(0) and ``plant.start_velocity_offset`` Δq̇(0), the true joints at t = 0
+minus the start's). A rig's bag starts where the rig was: :func:`start_unknowns` (``--start-from-bag``) makes
+Δq(0) and Δq̇(0) of every joint unknowns, started from the bag — the position from the first reading,
+Δq(0) = q_bag(0) − q_start(0), searched within ±(LSB + 5σ) of it (σ: the base's noise); the velocity from the
+recorded motion, the slope at t = 0 of a quadratic fitted to the first :data:`START_TICKS` readings, searched within
+±10 (LSB + 5σ) / (START_TICKS · Ts) — and the fit refines them with the other unknowns (the first stages, where
+the start dominates, pin them). What the configuration's ``start`` decides beyond the state stays: the delay line
+before t_0 (a flying start holds the first command there, a rig switched on at rest zeros).
+
+Unmodelled effects make an open-loop twin drift; the fit's residual then stays far above the noise level, and
+``horizon`` must be cut to where the twin can follow.
 """
 from __future__ import annotations
 
@@ -59,6 +68,7 @@ from scipy.optimize import least_squares
 
 from parasync_core.params.reader import ConfigError, Overlay
 from parasync_core.setups import PlantSetup, load_run
+from parasync_core.sim import plant as pl
 from parasync_core.sim import runner
 from parasync_core.timeseries import TimeSeries
 
@@ -72,6 +82,13 @@ SPAN = 5.0
 DRIFT = 2.0
 #: default range of an integer unknown without bounds: base − STEPS … base + STEPS (within its declaration)
 STEPS = 1
+#: residual evaluations per stage at most (a fit converges in ≈ 10; a wrong integer choice, which cannot follow,
+#: would otherwise wander for hundreds, each with a Jacobian of one replay per unknown)
+MAX_EVALUATIONS = 40
+#: readings the start's velocity is estimated from (:func:`start_unknowns`)
+START_TICKS = 20
+#: the start's unknowns, per joint j (1-based)
+START_KEYS = ('plant.start_offset[{j}]', 'plant.start_velocity_offset[{j}]')
 
 
 @dataclass(frozen=True)
@@ -83,6 +100,7 @@ class Unknown:
     low: float
     high: float
     integer: bool
+    scale: float = 0.0         # its typical size where the base value is none (a start offset of 0)
 
     @property
     def name(self) -> str:
@@ -139,6 +157,26 @@ def unknowns(base: Base, texts: Sequence[str], bounds: dict[str, tuple[float, fl
         raise ConfigError(f'--bound {next(iter(bounds))}: not one of the fitted keys {list(texts)}')
     if len({u.name for u in out}) != len(out):
         raise ConfigError(f'--fit: a key is given twice in {list(texts)}')
+    return out
+
+
+def start_unknowns(base: Base, bag: TimeSeries) -> list[Unknown]:
+    """The twin's start from the bag: Δq(0) and Δq̇(0) of every joint (module doc, "The start")."""
+    setup = load_run(base.files).plant
+    Ts, n = setup.servo_period, setup.n_joints
+    q_start, qd_start = pl.start_joints(setup)
+    first = np.isfinite(bag.q_meas).all(axis=1) & (bag.t < (START_TICKS - 0.5) * Ts)
+    if np.count_nonzero(first) < 3 or not np.isfinite(bag.q_meas[0]).all():
+        raise ConfigError(f'--start-from-bag: the bag needs readings on its first {START_TICKS} ticks')
+    t, q = bag.t[first], bag.q_meas[first]
+    velocity = np.polyfit(t, q, 2)[1]                      # per joint: c₂ t² + c₁ t + c₀ → c₁ = q̇(0)
+    half = max(float(setup.params.lsb), 1e-9) + 5.0 * float(setup.params.noise_std)
+    out = []
+    for j in range(n):
+        for text, guess, width in ((START_KEYS[0], q[0, j] - q_start[j], half),
+                                   (START_KEYS[1], velocity[j] - qd_start[j], 10.0 * half / (START_TICKS * Ts))):
+            key = parse_key(text.format(j=j + 1))
+            out.append(Unknown(key, float(guess), float(guess - width), float(guess + width), False, width))
     return out
 
 
@@ -247,7 +285,8 @@ def _continuous(twin: Twin, floats: list[Unknown], fixed: dict, stages: list[int
             return twin.residual({**fixed, **{u.name: a for u, a in zip(floats, v)}}, h)
         if floats:
             sol = least_squares(f, x, bounds=([u.low for u in floats], [u.high for u in floats]),
-                                x_scale=np.maximum(np.abs(x), 1e-12), method='trf')
+                                x_scale=np.maximum(np.abs(x), [u.scale or 1e-12 for u in floats]), method='trf',
+                                max_nfev=MAX_EVALUATIONS)
             x, n = sol.x, sol.nfev + sol.njev * len(floats)   # a 2-point Jacobian: one replay per unknown
         else:
             sol, n = _Fixed(f(x)), 1

@@ -17,11 +17,14 @@
 numbers (``--targets``, :mod:`.calibrate_targets`).
 
     parasync-calibrate BAG --base FILE [FILE …] --fit KEY [--fit KEY …] [--bound KEY=LO:HI …]
-                       [--first S] [--horizon S] [--engine numba|numpy] -o OUT
+                       [--start-from-bag] [--first S] [--horizon S] [--engine numba|numpy] -o OUT
     parasync-calibrate --targets FILE --base FILE [FILE …] --fit KEY [--fit KEY …] [--bound KEY=LO:HI …] -o OUT
 
 KEY: a plant parameter as a varied key (``plant.body.m2``, ``plant.viscous[2]``, ``plant.command_delay``; with
-``--targets`` also a controller one, e.g. ``controller.units.velocity_time``, and decimal only). OUT must be new;
+``--targets`` also a controller one, e.g. ``controller.units.velocity_time``, and decimal only).
+``--start-from-bag``: the twin's initial joint positions and velocities are unknowns too, started from the bag's
+first readings (``plant.start_offset[j]``, ``plant.start_velocity_offset[j]``; :func:`.calibrate.start_unknowns`).
+OUT must be new;
 it gets calibrated.yaml, calibration.json and report.md (:mod:`.calibrate_report`, :mod:`.calibrate_targets_report`).
 Exit status: 0 calibrated, 3 fitted but the twin does not follow the rig (its residual grows with the horizon: the
 model lacks something; the files are written all the same), 2 refused before any replay (the message names the
@@ -60,9 +63,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('bag', nargs='?', help='the recorded bag (MCAP)')
     ap.add_argument('--targets', metavar='FILE', help='fit to the published numbers of FILE instead of a bag')
     ap.add_argument('--base', nargs='+', required=True, metavar='FILE', help='the twin\'s parameter files')
-    ap.add_argument('--fit', action='append', required=True, metavar='KEY', help='a plant parameter to fit')
+    ap.add_argument('--fit', action='append', default=[], metavar='KEY', help='a plant parameter to fit')
     ap.add_argument('--bound', action='append', default=[], type=bound, metavar='KEY=LO:HI',
                     help='the range searched for KEY (default: base/5 … 5·base; integers base ± 1)')
+    ap.add_argument('--start-from-bag', action='store_true',
+                    help='fit the initial joint positions and velocities too, from the bag\'s first readings')
     ap.add_argument('--first', type=float, default=calibrate.FIRST_HORIZON, help='first horizon [s]')
     ap.add_argument('--horizon', type=float, help='last horizon [s] (default: the whole bag)')
     ap.add_argument('--engine', choices=ENGINES, default='numba')
@@ -76,13 +81,24 @@ def main(argv: list[str] | None = None) -> int:
         outputs.report_dir(out, '-o')
         if (a.bag is None) == (a.targets is None):
             raise ConfigError('give a bag or --targets FILE, one of them')
+        if not a.fit and not (a.start_from_bag and a.bag):
+            raise ConfigError('--fit KEY: name at least one unknown (or --start-from-bag with a bag)')
+        if a.start_from_bag and a.targets is not None:
+            raise ConfigError('--start-from-bag: only with a bag (--targets runs the configured start)')
         if a.targets is not None:
             return _targets(a, out, argv)
         if a.first <= 0 or (a.horizon is not None and a.horizon <= 0):
             raise ConfigError('--first and --horizon: expected seconds > 0')
         bag = analysis.load_run(a.bag)
         base = Base(a.base)
-        twin = calibrate.Twin(base, calibrate.unknowns(base, a.fit, dict(a.bound)), bag, a.engine)
+        fitted = calibrate.unknowns(base, a.fit, dict(a.bound))
+        if a.start_from_bag:
+            start = calibrate.start_unknowns(base, bag)
+            twice = {u.name for u in fitted} & {u.name for u in start}
+            if twice:
+                raise ConfigError(f'--fit {sorted(twice)[0]}: --start-from-bag fits the start already')
+            fitted += start
+        twin = calibrate.Twin(base, fitted, bag, a.engine)
     except (ConfigError, outputs.OutputError, bag_reader.BagError, analysis.AnalysisError, OSError) as exc:
         print(f'parasync-calibrate: {exc}', file=sys.stderr)
         return 2

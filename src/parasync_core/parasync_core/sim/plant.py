@@ -171,12 +171,61 @@ class NoiseStream:
 
 def start_state(setup) -> Struct:
     """The plant of a :class:`~parasync_core.setups.PlantSetup` at t = 0: on the trajectory with its initial
-    velocity (``start: on_trajectory``) or at rest at the trajectory's first pose (``at_rest``)."""
-    platform = setup.platform
-    m = platform.task_dims
+    velocity (``start: on_trajectory``) or at rest at the trajectory's first pose (``at_rest``), and then, if the
+    setup says so, off it by its start offsets (:func:`offset_start`)."""
+    x, xd = start_pose(setup)
+    if np.any(setup.start_offset) or np.any(setup.start_velocity_offset):
+        x, xd = offset_start(setup, x, xd)
+    return new_state(setup.params, x, xd, setup.platform.workspace)
+
+
+def start_pose(setup) -> tuple[np.ndarray, np.ndarray]:
+    """The start's pose and rate, before any offset: the trajectory's at t = 0, its rate only on a flying start."""
+    m = setup.platform.task_dims
     x, xd, xdd = np.zeros(m), np.zeros(m), np.zeros(m)
-    platform.kernels['path'](0.0, setup.trajectory, x, xd, xdd)
-    return new_state(setup.params, x, xd if setup.start == 'on_trajectory' else np.zeros(m), platform.workspace)
+    setup.platform.kernels['path'](0.0, setup.trajectory, x, xd, xdd)
+    return x, (xd if setup.start == 'on_trajectory' else np.zeros(m))
+
+
+def start_joints(setup) -> tuple[np.ndarray, np.ndarray]:
+    """The joints' positions and velocities of the start before any offset."""
+    return joint_state(setup, *start_pose(setup))
+
+
+def joint_state(setup, x: np.ndarray, xd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The joints' positions and velocities at pose ``x`` moving at ``xd``: IK(x), J(x) ẋ."""
+    return _ik(setup, x), _jacobian(setup, x) @ xd
+
+
+#: Newton steps and the relative step of the difference quotient of :func:`offset_start`
+START_ITERATIONS, START_STEP = 8, 1e-6
+
+
+def offset_start(setup, x: np.ndarray, xd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pose and rate whose joints are the start's moved by the setup's offsets: q(0) = IK(x) + Δq,
+    q̇(0) = J(x) ẋ + Δq̇ with J = ∂IK/∂x; x(0) by Newton on IK(x(0)) = q(0), ẋ(0) = J(x(0))⁻¹ q̇(0) (J by central
+    differences of the platform's ``joint_positions``; square: as many joints as task coordinates)."""
+    q, qd = joint_state(setup, x, xd)
+    q0 = q + np.asarray(setup.start_offset, dtype=float)
+    qd0 = qd + np.asarray(setup.start_velocity_offset, dtype=float)
+    x0 = np.array(x, dtype=float)
+    for _ in range(START_ITERATIONS):
+        x0 = x0 + np.linalg.solve(_jacobian(setup, x0), q0 - _ik(setup, x0))
+    return x0, np.linalg.solve(_jacobian(setup, x0), qd0)
+
+
+def _ik(setup, pose: np.ndarray) -> np.ndarray:
+    """IK(pose): the platform's ``joint_positions`` slot, in Python."""
+    q = np.zeros(setup.n_joints)
+    setup.platform.kernels['joint_positions'](np.concatenate([pose, np.zeros_like(pose)]), setup.params.view.body, q)
+    return q
+
+
+def _jacobian(setup, pose: np.ndarray) -> np.ndarray:
+    """∂IK/∂x at ``pose`` by central differences (relative step START_STEP)."""
+    h = START_STEP * (1.0 + np.abs(pose))
+    return np.stack([(_ik(setup, pose + e) - _ik(setup, pose - e)) / (2.0 * e[i]) for i, e in enumerate(np.diag(h))],
+                    axis=1)
 
 
 class Plant:
