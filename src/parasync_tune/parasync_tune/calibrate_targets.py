@@ -27,8 +27,8 @@ A targets file (YAML) names the published cells, each with its table and row::
       plant.drive_chain.newtons_per_amp: {range: [5.0, 100.0], why: 'ironless linear motors: tens of N/A'}
 
 or, instead of source, basis, scale and targets, ``published: <platform>.<name>``: a table set its paper layout
-keeps (``Platform.report.PUBLISHED``; ``tapmp.tables_4_6``: 000's Tables 4–6, the numbers the TAPMP report prints
-beside an experiment run's), so the printed numbers have one source.
+keeps (``Platform.report.PUBLISHED``; e.g. 000's Tables 4–6, the numbers its report prints beside an experiment
+run's), so the printed numbers have one source.
 
 Each evaluation runs every law of the file through the whole experiment in process (the compiled core, the base
 files + the law + the candidate), and the residual of a cell is the log ratio
