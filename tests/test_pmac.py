@@ -221,7 +221,7 @@ def test_the_graph_reports_the_command_unit_on_diagnostics_and_the_experiment_ta
     """A 0.05 s graph run of the PMAC experiment: /diagnostics' amplifiers status says DAC counts, and the
     analysis run_experiment.sh writes is laid out as Tables 4–6."""
     import graph_runs as gr
-    bag = tmp_path / 'pmac.mcap'
+    bag = tmp_path / 'pmac'                                    # the bag folder
     done = gr.run(bag, [*PMAC, str(CONFIG / 'laws' / 'sc_dc.yaml'), str(gr.short_config(tmp_path, 0.05))])
     assert done.returncode == 0, done.stdout
     amps = [kv for _, _, _, d in bag_reader.read_messages(bag, topics=[topics.DIAGNOSTICS])
