@@ -75,7 +75,9 @@ controller:
                                                     # L = Ts = 0.005 s; as printed: config/par4/spd_tde_printed.yaml
       # 000's laws on the Par4 (README "Every controller on both platforms"), dynamics compensation from model.*:
       apd_dc: {kp: [55.0, 55.0, 53.5, 40.0], kv: [0.5, 0.5, 0.45, 0.25], K_T1: [1.0, 1.0, 1.0, 1.0]}   # PD + model
-      sc_dc:                      # Λv D = K_P1 (PD's stiffness), Λv = K_D1; Λp, B by trial
+      sc_dc:                      # Λv D = K_P1 (PD's stiffness), Λv = K_D1; Λp, B by trial. UNSTABLE in the linear
+        # sense (parasync-sim --check: ρ = 1.013, a 12 Hz mode on joint 4): the coupling adds stiffness and ∫ action
+        # to PD's loop, no damping; only the Coulomb term holds it (without it the run trips; README "Every controller")
         lambda_p: [20.0, 20.0, 20.0, 20.0]
         lambda_v: [0.5, 0.5, 0.45, 0.25]
         B: [5.0, 5.0, 5.0, 5.0]
