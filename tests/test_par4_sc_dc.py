@@ -1,3 +1,18 @@
+# Copyright 2026 ParaSync developers
+# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """SC–DC on the Par4 (PD's stiffness and damping plus 000's coupling, config/par4_sim.yaml) is unstable in the linear
 sense on the plausible drive train: the sampled loop has ρ > 1, a growing ≈ 12 Hz mode on joint 4 (Table 2's
 softest damping, K_D1 = 0.25 V·s/rad), and the run without its Coulomb term trips the cabinet; with it (the
