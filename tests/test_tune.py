@@ -169,3 +169,24 @@ def test_a_constraint_given_on_the_command_line_overrides_the_file(tmp_path):
         tune_spec.with_constraints(t, ['phase_margn_deg=30'])
     with pytest.raises(ConfigError, match=r'--constraint: constraints.gain_margin_db: expected a number'):
         tune_spec.with_constraints(t, ['gain_margin_db=high'])
+
+
+def test_a_candidate_a_node_would_refuse_is_judged_infeasible_and_the_tuning_goes_on(tmp_path):
+    """001 eq. 25 (‖I − M⁻¹M̄‖ < 1, checked when the controller is built) refuses an M̄ above about twice the
+    robot's inertia: such a candidate is not run, it is infeasible with its reason, and the study completes."""
+    par4 = [str(CONFIG / 'par4_sim.yaml'), str(CONFIG / 'par4' / 'case1.yaml'), str(CONFIG / 'laws' / 'spd_tde.yaml')]
+    spec = write_tuning(tmp_path / 't.yaml', base=par4, gains={'spd_tde': {'M_bar': [0.5, 4.0]}}, per_joint=False,
+                        plants={'design': 'grid', 'vary': {'plant.seed': {'values': [1, 2]}}},
+                        constraints={'ripple_rms': {'relative': 100.0}, 'gain_margin_db': 0.0,
+                                     'phase_margin_deg': 0.0, 'no_trip': False},
+                        budget={'trials': 8, 'batch': 4, 'seed': 1})
+    status = tune_cli.main([str(spec), '--law', 'spd_tde', '-o', str(tmp_path / 'out'), '--serial'])
+    assert status in (0, tune_cli.EXIT_NONE_FEASIBLE)
+    trials = pq.read_table(tmp_path / 'out' / 'trials.parquet').to_pylist()
+    assert len(trials) == 8 and trials[0]['refused'] == ''
+    refused = [t for t in trials if t['refused']]
+    assert refused, 'no candidate crossed eq. 25: widen the M̄ range'
+    for t in refused:
+        assert not t['feasible'] and t['violation.configuration'] > 0 and 'M_bar' in t['refused']
+        assert t['factor.M_bar'] > 1.5                       # configured M̄ = 0.0048 ≈ 1.3× the inertia
+    assert all(t['factor.M_bar'] < 2.5 for t in trials if not t['refused'])

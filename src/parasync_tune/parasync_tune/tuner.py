@@ -25,7 +25,9 @@ A candidate's numbers (:func:`judge`), from one row per plant (:mod:`.evaluate`,
 
 The study is multi-objective over (J, R) with those constraints (TPE, seeded), asked ``batch`` candidates at a
 time, told in the order asked, so the trials do not depend on how many workers evaluate them. The first
-candidate is the base files' own gains: the starting point every result is compared with.
+candidate is the base files' own gains: the starting point every result is compared with. A candidate whose
+configuration a node would refuse (e.g. M̄ past 001 eq. 25) is not run: it is infeasible (constraint
+``configuration``) and its reason is kept in the trials table.
 """
 from __future__ import annotations
 
@@ -35,6 +37,8 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
 import numpy as np
+
+from parasync_core.params.reader import ConfigError
 
 from . import sweep
 from .spec import Sweep
@@ -60,6 +64,7 @@ class Judged:
     radius: float
     violations: dict = field(default_factory=dict)     # constraint → value, met when ≤ 0
     rows: list = field(default_factory=list)
+    refused: str = ''                                  # why its configuration was refused (then never run)
 
     @property
     def feasible(self) -> bool:
@@ -73,7 +78,7 @@ class Judged:
         out: dict[str, Any] = {'trial': self.number, 'objective': self.objective, 'ripple': self.ripple,
                                'effort_peak': self.peak, 'effort_rms': self.rms, 'trips': self.trips,
                                'gain_margin_db': self.gain_db, 'phase_margin_deg': self.phase_deg,
-                               'spectral_radius': self.radius, 'feasible': self.feasible}
+                               'spectral_radius': self.radius, 'feasible': self.feasible, 'refused': self.refused}
         out.update(self.plant_means())
         out.update({f'violation.{k}': v for k, v in self.violations.items()})
         out.update({f'factor.{k}': v for k, v in self.factors.items()})
@@ -135,8 +140,26 @@ def judge(tuning: Tuning, number: int, factors: dict, gains: dict, rows: list[di
     v['gain_margin_db'] = c['gain_margin_db'] - j.gain_db
     v['phase_margin_deg'] = c['phase_margin_deg'] - j.phase_deg
     v['spectral_radius'] = j.radius - 1.0
+    v['configuration'] = 0.0                           # run, so a node accepted it (:func:`refused`)
     j.violations = {k: (BIG if math.isnan(x) else min(max(x, -BIG), BIG)) for k, x in v.items()}
     return j
+
+
+def refusal(candidate: Sweep) -> str:
+    """Why a candidate's configuration is refused on some plant ('' if every run validates): the checks a node
+    makes when it is built — e.g. 001 eq. 25 on M̄ — that a search may cross (:func:`parasync_tune.sweep.check`)."""
+    try:
+        sweep.check(candidate)
+    except ConfigError as exc:
+        return str(exc)
+    return ''
+
+
+def refused(number: int, factors: dict, gains: dict, why: str) -> Judged:
+    """A candidate never run because its configuration was refused: infeasible (constraint ``configuration``)."""
+    nan = math.nan
+    return Judged(number, dict(factors), gains, math.inf, math.inf, nan, nan, 0, nan, nan, nan,
+                  violations={'configuration': BIG}, refused=why)
 
 
 class Evaluator:
@@ -206,11 +229,14 @@ def tune(tuning: Tuning, evaluator: Evaluator, progress: Callable[[str], None] |
     while len(judged) < tuning.trials:
         asked = [study.ask(dims) for _ in range(min(tuning.batch, tuning.trials - len(judged)))]
         gains = [tuning.gains(t.params) for t in asked]
-        rows = evaluator.rows([tuning.candidate(g) for g in gains])
+        cands = [tuning.candidate(g) for g in gains]
+        why = [refusal(c) for c in cands]
+        done = iter(evaluator.rows([c for c, w in zip(cands, why) if not w]))
+        rows = [None if w else next(done) for w in why]
         if limit is None:
-            limit = ripple_limit(tuning, rows[0])
-        for t, g, r in zip(asked, gains, rows):
-            j = judge(tuning, t.number, t.params, g, r, limit)
+            limit = ripple_limit(tuning, rows[0])      # the base gains: checked before any run
+        for t, g, r, w in zip(asked, gains, rows, why):
+            j = refused(t.number, t.params, g, w) if w else judge(tuning, t.number, t.params, g, r, limit)
             judged.append(j)
             for name, value in j.violations.items():
                 t.set_constraint(name, value)
