@@ -46,7 +46,9 @@ def test_every_law_runs_on_the_test_platform_with_both_engines_alike(stage, law,
         np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
     e = a.q_ref - a.q_meas
     assert np.all(np.abs(e) < 1e-3) and a.meta['cabinet']['trip'] is None     # it tracks: no trip, < 1 mm
-    assert a.meta['platform'] == 'stage2' and a.meta['rig'] == {'w': 0.8}
+    assert a.meta['platform'] == 'stage2'
+    assert a.meta['rig'] == {'w': 0.8, 'command_unit': 'N',     # the platform's run_info, the unit, the reference
+                             'reference': {k: float(v) for k, v in cfg.plant.trajectory._asdict().items()}}
 
 
 def test_the_test_platform_runs_through_the_node_graph_equal_to_in_process(stage, tmp_path):
