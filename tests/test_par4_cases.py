@@ -108,6 +108,15 @@ def test_report_has_tables_3_to_8_in_degrees(runs, tmp_path):
             'fig13_tracking_case3.png', 'fig14_synchronization_case3.png'} <= names
 
 
+def test_a_law_twice_in_one_case_is_told_apart_by_its_bag_and_alone_keeps_its_name(runs, tmp_path):
+    paper, tuned = ({**runs['case1', 'pd'], 'path': str(tmp_path / f'pd_{name}.mcap')} for name in ('paper', 'tuned'))
+    md = report.write_report([paper, tuned, runs['case2', 'pd']], tmp_path, figures=False)['report'].read_text()
+    got = rmse(runs, 'case1', 'pd', 'tracking')
+    for name in ('paper', 'tuned'):                              # a fair job's paper and tuned gains, one case
+        assert f'| PD [pd_{name}] | {got[0]:.4f} [0.2493] |' in md
+    assert f"| PD | {rmse(runs, 'case2', 'pd', 'tracking')[0]:.4f} [" in md
+
+
 def test_printed_spd_tde_diverges_with_the_payload_and_the_report_says_so(overlay, tmp_path):
     """Table 2's SPD–TDE as printed (M̄ = 0.0006) on the plausible drive train, case 2: eq. 25 holds, yet it
     diverges (test_tde_stability: ρ > 1)."""

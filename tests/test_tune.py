@@ -130,6 +130,7 @@ def test_the_tuned_overlay_checks_and_its_graph_run_is_the_in_process_run(tuned,
     ({'gains': {'apd_dc': {'kp': [2.0, 0.5]}}}, 'gains.apd_dc.kp: expected [low, high] factors'),
     ({'constraints': {'phase_margin': 45}}, 'constraints.phase_margin: expected one of'),
     ({'objective': {'statistic': 'median'}}, 'objective.statistic: expected one of mean, quantile'),
+    ({'objective': {'weights': {'tracking.maxe': 1.0}}}, 'stat one of std, mae, rmse'),
     ({'budget': {'trials': 0}}, 'budget.trials: expected an integer ≥ 1'),
     ({'settings': {'controller.output_filter.cutof': [1.0, 2.0]}},
      "settings.controller.output_filter.cutof: controller has no parameter 'output_filter.cutof'"),
@@ -170,8 +171,21 @@ def test_the_fair_report_compares_the_laws_at_the_same_ripple(tuned, tmp_path):
         assert best is None or (best['feasible'] and best['ripple'] <= r)
         cell = f'| 1R | {law} | {best["trial"]} |' if best else f'| 1R | {law} | — |'
         assert cell in text
+        if best:                                   # its per-joint means over the plants, in the objective's statistic
+            line = next(s for s in text.splitlines() if s.startswith(cell))
+            assert line.split(' | ')[4] == fair._vec(fair.per_joint(best, 'tracking', 'mae'), 1e6)
+            assert len(fair.per_joint(best, 'tracking', 'mae')) == 3
     assert ('| pd | tuned | no feasible candidate |' in text) == (status == tune_cli.EXIT_NONE_FEASIBLE)
     assert fair.main(['report', str(run), 'apd_dc', 'pd']) == 2        # never overwritten
+
+
+def test_the_trials_keep_the_per_joint_means_of_every_statistic_an_objective_may_weigh():
+    rows = [{f'{g}.{s}.{j}': 10.0 * p + j for g in ('tracking', 'synchronization') for s in ('mae', 'rmse', 'std')
+             for j in (1, 2)} | {'loop.gain_db.1': 9.0} for p in (1, 2)]
+    means = tuner.plant_means_of(rows)
+    for s in ('mae', 'rmse', 'std'):                       # 000 weighs MAE, 001 (config/tuning/par4.yaml) RMSE
+        assert [means[f'mean.tracking.{s}.{j}'] for j in (1, 2)] == [16.0, 17.0]
+    assert not any('loop' in k for k in means)
 
 
 def test_the_par4_description_delays_only_the_can_joints_as_the_rig_does(tmp_path):

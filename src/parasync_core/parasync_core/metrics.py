@@ -66,13 +66,16 @@ def error_series(t: np.ndarray, q_ref: np.ndarray, q_meas: np.ndarray, task: np.
     return ErrorSeries(np.asarray(t), e, synchronization_error(e), None if task is None else np.asarray(task))
 
 
+GROUPS = ('tracking', 'synchronization', 'task')      # the error groups of :func:`summary` (task: where reported)
+STATISTICS = {'std': std, 'mae': mae, 'rmse': rmse}    # its statistics of each group
+
+
 def summary(err: ErrorSeries) -> dict[str, dict[str, list[float]]]:
     """STD, MAE and RMSE of each error group, SI units, one value per motor/axis."""
     groups = {'tracking': err.tracking, 'synchronization': err.synchronization}
     if err.task is not None:
         groups['task'] = err.task
-    return {g: {'std': std(a).tolist(), 'mae': mae(a).tolist(), 'rmse': rmse(a).tolist()}
-            for g, a in groups.items()}
+    return {g: {name: f(a).tolist() for name, f in STATISTICS.items()} for g, a in groups.items()}
 
 
 def health(tracking: np.ndarray, command: np.ndarray, command_limit: list | None, divergence: float) -> dict:

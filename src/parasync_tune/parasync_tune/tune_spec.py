@@ -59,6 +59,7 @@ from typing import Any
 
 import yaml
 
+from parasync_core import metrics
 from parasync_core.control.laws import LAWS
 from parasync_core.params.reader import ConfigError, read_yaml
 
@@ -230,10 +231,11 @@ def _bounds(where: str, rng: Any, what: str) -> tuple[float, float]:
 
 def _objective(path: str, doc: dict) -> Objective:
     weights = doc.get('weights', {'tracking.mae': 1.0, 'synchronization.mae': 1.0})
-    groups = ('tracking', 'synchronization', 'task')
     _require(isinstance(weights, dict) and weights and all(
-        k.split('.')[0] in groups and k.count('.') == 1 and isinstance(w, (int, float)) and w >= 0
-        for k, w in weights.items()), f'{path}: objective.weights', '{<group>.<stat>: weight ≥ 0}', weights)
+        k.count('.') == 1 and k.split('.')[0] in metrics.GROUPS and k.split('.')[1] in metrics.STATISTICS
+        and isinstance(w, (int, float)) and w >= 0 for k, w in weights.items()), f'{path}: objective.weights',
+        f'{{<group>.<stat>: weight ≥ 0}}, group one of {", ".join(metrics.GROUPS)}, stat one of '
+        f'{", ".join(metrics.STATISTICS)}', weights)
     statistic = doc.get('statistic', 'mean')
     _require(statistic in STATISTICS, f'{path}: objective.statistic', f'one of {", ".join(STATISTICS)}', statistic)
     q = doc.get('quantile', 0.9)

@@ -42,6 +42,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from parasync_core import metrics
 from parasync_core.params.reader import ConfigError
 from parasync_core.setups import RunConfig
 
@@ -93,7 +94,8 @@ class Judged:
         return out
 
 
-MEANS = ('tracking.mae.', 'synchronization.mae.', 'task.mae.', 'ripple.rms.', 'effort.rms.')
+MEANS = tuple(f'{group}.{stat}.' for group in metrics.GROUPS for stat in metrics.STATISTICS) \
+    + ('ripple.rms.', 'effort.rms.')     # every error statistic an objective can weigh (000: MAE, 001: RMSE)
 
 
 def plant_means_of(rows: list[dict]) -> dict[str, float]:

@@ -38,6 +38,7 @@ Only the layout is here (numbers, titles, the paper's values, the figures, the c
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -111,8 +112,19 @@ def drive_markdown(cases: dict[str, list[Run]]) -> list[str]:
 
 
 def label(r: Run) -> str:
-    """The row label: the controller's (law registry) — the case is a column, so the same law may repeat."""
-    return reporting.label(r.law)
+    """The row label, as :func:`by_case` set it."""
+    return r.label
+
+
+def _labelled(runs: list[Run]) -> list[Run]:
+    """Each run of one case labelled by its controller (law registry; the case is a column, so a law may repeat
+    across cases), with its bag's name where the case has the law twice (e.g. paper and tuned gains)."""
+    laws = [r.law for r in runs]
+
+    def name(i: int, r: Run) -> str:
+        path = r.summary.get('path')
+        return f' [{Path(path).stem if path else i + 1}]' if laws.count(r.law) > 1 else ''
+    return [replace(r, label=reporting.label(r.law) + name(i, r)) for i, r in enumerate(runs)]
 
 
 def _order(runs: list[Run]) -> list[Run]:
@@ -126,7 +138,7 @@ def by_case(runs: list[Run]) -> dict[str, list[Run]]:
     for r in runs:
         cases.setdefault(r.summary.get('scenario') or 'unlabelled', []).append(r)
     keys = [c for c in CASES if c in cases] + sorted(c for c in cases if c not in CASES)
-    return {c: _order(cases[c]) for c in keys}
+    return {c: _labelled(_order(cases[c])) for c in keys}
 
 
 def rmse_deg(run: Run, group: str) -> np.ndarray:
