@@ -27,10 +27,11 @@ import yaml
 import graph_runs as gr
 from conftest import CONFIG
 from parasync_core.params.reader import ConfigError
-from parasync_core.setups import load_run
+from parasync_core.params.reader import Overlay
+from parasync_core.setups import RunConfig, load_run
 from parasync_core.sim import runner
 from parasync_record import analysis, sim_cli
-from parasync_core import setups
+from parasync_core import loop, setups
 from parasync_tune import sweep, tune_cli, tune_spec, tuner
 from parasync_tune.evaluate import row_of
 
@@ -202,6 +203,37 @@ def test_the_par4_description_delays_only_the_can_joints_as_the_rig_does(tmp_pat
     assert sorted(map(tuple, delays)) == [(0, 0, 1, 1)] * 32 + [(0, 0, 2, 2)] * 32
     files = fair.run_files(str(path), 'pd', tmp_path / 'pd.yaml')
     assert list(load_run(files).plant.params.delay) == [0, 0, 1, 1]
+
+
+def par4_loop(law: str, factors: dict, ticks: int) -> RunConfig:
+    """config/par4_sim.yaml with ``law``'s Table 2 gains (as configured) scaled and the CAN hop's delay."""
+    table2 = yaml.safe_load((CONFIG / 'par4_sim.yaml').read_text())['controller']['ros__parameters']['gains'][law]
+    gains = {k: [g * factors.get(k, 1.0) for g in v] for k, v in table2.items()}
+    doc = {'plant': {'ros__parameters': {'command_delay': [0, 0, ticks, ticks]}},
+           'controller': {'ros__parameters': {'law': law, 'gains': {law: gains}}}}
+    return load_run([str(CONFIG / 'par4_sim.yaml'), Overlay('par4', doc)])
+
+
+def test_the_par4_ranges_hold_the_45_degree_loops_where_pd_sags_past_its_limit_and_tde_holds(tmp_path):
+    """Why config/tuning/par4.yaml reaches ×0.005 of Table 2's stiffness: with the CAN hop's 2 ticks, PD meets
+    6 dB / 45° near ×0.02 of its K_P and nowhere at ×0.25 (K_D ×0.25–2); a PD that soft lets gravity and Coulomb
+    friction pull the arms past the 5° following limit, while SPD–TDE's delayed estimate holds them."""
+    def margins(law, factors, ticks):
+        lp = loop.linearize(par4_loop(law, factors, ticks))
+        m = lp.margins()
+        return lp.spectral_radius, min(x.gain_db for x in m), min(x.phase_deg for x in m)
+    for ticks in (1, 2):
+        rho, gm, pm = margins('pd', {'kp': 0.02, 'kd': 0.5}, ticks)
+        assert rho < 1.0 and gm >= 6.0 and pm >= 45.0
+    assert all(margins('pd', {'kp': 0.25, 'kd': kd}, 2)[2] < 45.0 for kd in (0.25, 0.5, 1.0, 2.0))
+    soft = runner.run(par4_loop('pd', {'kp': 0.02, 'kd': 0.5}, 2), 'numba')
+    assert soft.meta['cabinet']['trip'] == 'fatal_following_error'
+    tde = {'kp_star': 0.05, 'kd_star': 0.1, 'M_bar': 0.25}
+    rho, gm, pm = margins('spd_tde', tde, 2)
+    assert rho < 1.0 and gm >= 6.0 and pm >= 45.0
+    held = runner.run(par4_loop('spd_tde', tde, 2), 'numba')
+    assert held.meta['cabinet']['trip'] is None
+    assert np.max(np.abs(held.q_ref - held.q_meas)) < np.radians(5.0)
 
 
 def test_a_constraint_given_on_the_command_line_overrides_the_file(tmp_path):
