@@ -55,9 +55,9 @@ from .control.laws import LAWS
 from .platforms import Platform
 
 #: the error groups of an analysis, in report order ('task' only where the platform reports task errors)
-GROUPS = ('tracking', 'synchronization', 'task')
+GROUPS = metrics.GROUPS
 #: every statistic the analysis computes (metrics.summary)
-ALL_STATS = ('std', 'mae', 'rmse')
+ALL_STATS = tuple(metrics.STATISTICS)
 #: Plot at most this many points per curve (min/max envelope per bin beyond it).
 MAX_PLOT_POINTS = 20000
 #: the provenance of a run in summary.json

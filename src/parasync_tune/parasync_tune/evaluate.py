@@ -39,7 +39,7 @@ from parasync_core.setups import RunConfig
 from parasync_core.sim.cabinet import first_stop
 from parasync_core.timeseries import TimeSeries
 
-STATS = ('mae', 'rmse', 'std')
+STATS = tuple(sorted(metrics.STATISTICS))      # the error columns' order: mae, rmse, std
 OUTCOME = ('stopped', 'first_stop', 'diverged', 'events')   # how the run ended: kept in every table
 
 
