@@ -176,8 +176,17 @@ def test_the_fair_report_compares_the_laws_at_the_same_ripple(tuned, tmp_path):
             line = next(s for s in text.splitlines() if s.startswith(cell))
             assert line.split(' | ')[4] == fair._vec(fair.per_joint(best, 'tracking', 'mae'), 1e6)
             assert len(fair.per_joint(best, 'tracking', 'mae')) == 3
-    assert ('| pd | tuned | no feasible candidate |' in text) == (status == tune_cli.EXIT_NONE_FEASIBLE)
+    assert ('| pd | tuned | no feasible candidate of 8: ' in text) == (status == tune_cli.EXIT_NONE_FEASIBLE)
     assert fair.main(['report', str(run), 'apd_dc', 'pd']) == 2        # never overwritten
+
+
+def test_a_law_without_a_feasible_candidate_is_told_what_kept_them_out():
+    from parasync_tune import fair
+    met, trip, margin = ({'no_trip': 0.0, 'phase_margin_deg': 0.0}, {'no_trip': 3.0, 'phase_margin_deg': -1.0},
+                         {'no_trip': 0.0, 'phase_margin_deg': 5.0})
+    rows = [{f'violation.{k}': v for k, v in r.items()} for r in (trip, trip, margin, met | {'no_trip': 1.0})]
+    assert fair.shortfall(rows) == ('no feasible candidate of 4: no_trip met by 1 (3 met every other); '
+                                    'phase_margin_deg met by 3 (1 met every other)')
 
 
 def test_the_trials_keep_the_per_joint_means_of_every_statistic_an_objective_may_weigh():

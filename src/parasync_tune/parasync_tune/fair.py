@@ -51,6 +51,20 @@ def best_within(rows: list[dict], ripple: float) -> dict | None:
     return min(ok, key=lambda r: (r['objective'], r['trial'])) if ok else None
 
 
+def shortfall(rows: list[dict]) -> str:
+    """Why no candidate qualified: per constraint some candidate missed, how many met it and how many met every
+    other one (those it alone kept out)."""
+    names = [k.split('.', 1)[1] for k in rows[0] if k.startswith('violation.')]
+    met = {n: [r[f'violation.{n}'] <= 0.0 for r in rows] for n in names}
+    parts = []
+    for n in names:
+        if all(met[n]):
+            continue
+        alone = sum(all(met[m][i] for m in names if m != n) for i in range(len(rows)))
+        parts.append(f'{n} met by {sum(met[n])} ({alone} met every other)')
+    return f'no feasible candidate of {len(rows)}: ' + '; '.join(parts)
+
+
 def bag_stats(bag: Path, stat: str) -> dict[str, list[float]]:
     """Per joint ``stat`` (mae, rmse) of the tracking and synchronization errors of a recorded run [SI]."""
     ts = analysis.load_run(bag)
@@ -78,7 +92,7 @@ def report(run: Path, laws: list[str]) -> list[str]:
         best = t[rec['best_trial']] if rec['best_trial'] is not None else None
         for name, r in (('paper', t[0]), ('tuned', best)):
             if r is None:
-                rows.append([law, name, 'no feasible candidate'] + [''] * 6)
+                rows.append([law, name, shortfall(t)] + [''] * 6)
                 continue
             bag = run / f'{law}_{name}'          # the run's bag folder
             g = bag_stats(bag, stat) if bag.exists() else None
