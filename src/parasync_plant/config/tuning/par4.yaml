@@ -17,9 +17,9 @@ law: spd_tde
 # joints kept; 2–4 dimensions for the budget, as on the TAPMP). The stiffness factors reach down to ×0.005: with
 # the CAN hop's 2 ticks and the zero-order hold (≈ 2.5 ticks of phase lag, ω_c T (d + ½)) a 45° loop crosses over
 # below ≈ 10 Hz, where K_D's lead leaves 45° only for a K_P of a few hundredths of Table 2's. The nominal loop
-# (parasync_core.loop) meets 6 dB / 45° at 1 and 2 ticks with PD at K_P ×0.01–0.03, K_D ×0.4–0.8, and nowhere
-# with K_P ≥ ×0.25; the ranges before (×0.25–8 per joint) held no feasible candidate (README "The Par4 fair
-# comparison").
+# (parasync_core.loop) meets 6 dB / 45° at 1 and 2 ticks with PD at K_P ×0.01–0.03, K_D ×0.4–0.8, and at no
+# K_D in ×0.25–2 with K_P ×0.25 (tests/test_tune.py); the ranges before (×0.25–8 per joint) held no feasible
+# candidate (README "The Par4 fair comparison").
 gains:
   pd: {kp: [0.005, 4.0], kd: [0.1, 4.0]}
   spd: {kp: [0.005, 4.0], kd: [0.1, 4.0], beta: [0.01, 10.0]}
