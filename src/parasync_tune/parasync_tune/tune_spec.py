@@ -19,7 +19,7 @@
 
     base: [../tapmp_sim.yaml, ../laws/sc_dc.yaml]   # the experiment (the law: the base files', or ``law``)
     law: sc_dc
-    set: {shared.duration: 2.5}                    # fixed for every run (optional)
+    set: {shared.duration: 2.5}                    # fixed for every run (optional; not the tuned law's gains)
     gains:                                         # per law, the search space: factors on the base gains,
       sc_dc: {lambda_p: [0.25, 16.0], lambda_v: [0.25, 16.0]}   # log-uniform, one per joint
       apd_dc: {kp: [0.25, 16.0], kv: [0.25, 16.0]}              #   (``per_joint: false``: one per gain)
@@ -159,6 +159,7 @@ def load(path: str | Path, law: str | None = None) -> Tuning:
     plants = spec.from_doc(path, sweep_doc, 'plants.')
     law = law or doc.get('law') or plants.base.flats['controller'].values.get('law')
     _require(law in LAWS, f'{path}: law', f'one of {", ".join(LAWS)}', law)
+    _not_the_search(path, plants, law)
     base_gains = _base_gains(plants, law, path)
     spaces = doc.get('gains')
     _require(isinstance(spaces, dict) and law in spaces, f'{path}: gains', f'a search space for {law}', spaces)
@@ -185,6 +186,17 @@ def with_constraints(t: Tuning, items: list[str]) -> Tuning:
         given[key] = yaml.safe_load(value)
     return replace(t, constraints=_constraints('--constraint', given),
                    doc={**t.doc, 'constraints': given})
+
+
+def _not_the_search(path: str, plants: Sweep, law: str) -> None:
+    """Refuse ``set`` or ``plants.vary`` keys on the tuned law's gains: every candidate writes those (factors × the
+    base files' values), so such a key would be silently overridden."""
+    for where, keys in (('set', plants.fixed), ('plants.vary', [d.key.text for d in plants.dims])):
+        for k in keys:
+            key = parse_key(k)
+            _require(not (key.node == 'controller' and key.name.startswith(f'gains.{law}.')), f'{path}: {where}.{k}',
+                     f"no gain of the tuned law {law} (the candidates set them: give the starting gains in a "
+                     "base file)", k)
 
 
 def _base_gains(plants: Sweep, law: str, path: str) -> dict[str, list[float]]:
