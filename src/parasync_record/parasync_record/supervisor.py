@@ -53,8 +53,8 @@ from .recorder_node import EXIT_WRITE_FAILED
 
 EXIT_INTERRUPTED = 130
 #: wall seconds the nodes get to stop after SIGINT before the rest of their group is killed (a node's own
-#: teardown watchdog is 20 s: parasync_ros.graph.TEARDOWN_TIMEOUT)
-STOP_GRACE = 30.0
+#: teardown watchdog is 60 s: parasync_ros.graph.TEARDOWN_TIMEOUT)
+STOP_GRACE = 75.0
 POLL_S = 0.2
 PROGRESS = re.compile(r'tick|complete|error', re.IGNORECASE)
 SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)

@@ -48,7 +48,9 @@ from .lifetime import stop_with_parent
 from .qos import profile
 
 
-TEARDOWN_TIMEOUT = 20.0   # s of wall time destroy_node + shutdown may take before the process is ended
+TEARDOWN_TIMEOUT = 60.0   # s of wall time destroy_node + shutdown may take before the process is ended: Fast DDS's
+#                           teardown spins while a discovery callback runs, tens of seconds even on an idle machine
+#                           (eProsima/Fast-DDS#6513); 20 s ended a loaded run's complete recorder with status 1
 EXECUTOR_EVERY = 0.05   # s of wall time between executor passes when waiting with the wait set
 
 
