@@ -226,7 +226,7 @@ def par4_loop(law: str, factors: dict, ticks: int) -> RunConfig:
     return load_run([str(CONFIG / 'par4_sim.yaml'), Overlay('par4', doc)])
 
 
-def test_the_par4_ranges_hold_the_45_degree_loops_where_pd_sags_past_its_limit_and_tde_holds(tmp_path):
+def test_the_par4_ranges_hold_the_45_degree_loops_where_pd_sags_past_its_limit_and_tde_holds():
     """Why config/tuning/par4.yaml reaches ×0.005 of Table 2's stiffness: with the CAN hop's 2 ticks, PD meets
     6 dB / 45° near ×0.02 of its K_P and nowhere at ×0.25 (K_D ×0.25–2); a PD that soft lets gravity and Coulomb
     friction pull the arms past the 5° following limit, while SPD–TDE's delayed estimate holds them."""

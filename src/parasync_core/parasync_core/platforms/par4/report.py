@@ -98,7 +98,7 @@ def drive_markdown(cases: dict[str, list[Run]]) -> list[str]:
             d = r.summary.get('drive') or d
             u = r.summary.get('drive')
             if u:
-                rows.append([case, label(r), *(f'{100 * v:.1f}' for v in u['rms_of_rated']),
+                rows.append([case, r.label, *(f'{100 * v:.1f}' for v in u['rms_of_rated']),
                              f"{max(u['peak_torque']):.2f}", f"{max(u['peak_speed']):.0f}"])
     if not rows:
         return []
@@ -109,11 +109,6 @@ def drive_markdown(cases: dict[str, list[Run]]) -> list[str]:
             f"{d['torque_limit']:g} N·m; the motor speed from the encoders against the rated {d['rated_speed']:g} and "
             f"maximum {d['max_speed']:g} r/min.", '',
             *reporting.md_table(head, rows, 'll' + 'r' * (len(head) - 2)), '']
-
-
-def label(r: Run) -> str:
-    """The row label, as :func:`by_case` set it."""
-    return r.label
 
 
 def _labelled(runs: list[Run]) -> list[Run]:
@@ -159,7 +154,7 @@ def table_markdown(case: str, runs: list[Run], group: str) -> str:
     rows = []
     for r in runs:
         ref = paper.get(r.law)
-        rows.append([label(r), *(_cell(v, None if ref is None else ref[i]) for i, v in enumerate(rmse_deg(r, group)))])
+        rows.append([r.label, *(_cell(v, None if ref is None else ref[i]) for i, v in enumerate(rmse_deg(r, group)))])
     lines = [f'**{title}Root-mean-square error of the {what}** (deg; 001 in brackets).', '',
              *reporting.md_table(['Controllers', *(JOINTS if group == 'tracking' else PAIRS)], rows)]
     return '\n'.join(lines) + '\n'
@@ -182,7 +177,7 @@ def true_markdown(cases: dict[str, list[Run]]) -> list[str]:
 def health_markdown(cases: dict[str, list[Run]]) -> str:
     """One row per run: divergence, largest |e|, command saturation, cabinet trips."""
     platform = reporting.platform_of([r for rs in cases.values() for r in rs])
-    return reporting.health_markdown([((case, label(r)), r.summary) for case, rs in cases.items() for r in rs],
+    return reporting.health_markdown([((case, r.label), r.summary) for case, rs in cases.items() for r in rs],
                                      ('Case', 'Controller'), platform)
 
 
@@ -198,7 +193,7 @@ def case_figures(case: str, runs: list[Run], out: Path) -> list[Path]:
 
     def plot(names, ylabel, text, n, what, curve, reference=None):
         return reporting.plot_panels(file(n, what), title(n, text), [(name, ylabel) for name in names],
-                                     [(label(r), *curve(r)) for r in runs], reference=reference, height=2.2,
+                                     [(r.label, *curve(r)) for r in runs], reference=reference, height=2.2,
                                      dpi=110)
 
     made = [plot(JOINTS, '$e$ [deg]', 'Tracking error at each joint', n_track, 'tracking',
@@ -217,7 +212,7 @@ def case_figures(case: str, runs: list[Run], out: Path) -> list[Path]:
 def _json(r: Run) -> dict:
     s = r.summary
     d = {k: s.get(k) for k in RUN_KEYS}
-    d['label'] = label(r)
+    d['label'] = r.label
     d['rmse_rad'] = {g: s[g]['rmse'] for g in GROUPS}
     d['rmse_deg'] = {g: rmse_deg(r, g).tolist() for g in GROUPS}
     d['paper_deg'] = {g: PAPER.get((s.get('scenario'), g), {}).get(r.law) for g in GROUPS}
@@ -243,7 +238,7 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
             figs += case_figures(case, rs, out)
     md_tables = '\n'.join(tables)
     ordered = [(case, r) for case, rs in cases.items() for r in rs]
-    keyed = lambda what: [((case, label(r)), what(r)) for case, r in ordered]  # noqa: E731
+    keyed = lambda what: [((case, r.label), what(r)) for case, r in ordered]  # noqa: E731
     md = ['# ParaSync run comparison: the 4-DOF parallel robot (001)', '',
           f'{reporting.PRIMARY_DATA} (arm angles); synchronization errors e_i − e_(i+1) in the ring 1-2, 2-3, 3-4, '
           '4-1 (001 eq. 11). RMSE as 001 eq. 39 over the whole run. ' + reporting.basis_sentence('encoders')
@@ -253,9 +248,9 @@ def write_report(runs: Iterable[Any], out_dir: str | Path, figures: bool = True)
           *reporting.runs_markdown(keyed(lambda r: r.summary), ('Case', 'Controller'))]
     md += reporting.servo_markdown(keyed(lambda r: r.summary.get('servo')), ('Case', 'Controller'),
                                    reporting.SERVO_COLUMNS[:-1])
-    md += reporting.events_markdown([((case, label(r)), e) for case, r in ordered
+    md += reporting.events_markdown([((case, r.label), e) for case, r in ordered
                                      for e in r.summary.get('cabinet_events', [])], ('Case', 'Controller'), 'list')
-    md += reporting.warnings_markdown([((case, label(r)), w) for case, r in ordered
+    md += reporting.warnings_markdown([((case, r.label), w) for case, r in ordered
                                        for w in r.summary.get('warnings', [])])
     md += reporting.figures_markdown([(p.stem, p.name) for p in figs])
     (out / 'report.md').write_text('\n'.join(md) + '\n', encoding='utf-8')
